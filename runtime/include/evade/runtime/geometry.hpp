@@ -1,0 +1,67 @@
+// Closest-point distances between points, segments and capsules, templated on the scalar.
+// Segment-segment follows Ericson, "Real-Time Collision Detection", sec. 5.1.9.
+#pragma once
+
+#include <cmath>
+
+#include "evade/runtime/strict_fp.hpp"
+#include "evade/runtime/vec3.hpp"
+
+EVADE_STRICT_FP_BEGIN
+namespace evade {
+
+template <class T>
+inline T clamp01(const T& v) {
+  return v < T(0) ? T(0) : (v > T(1) ? T(1) : v);
+}
+
+template <class T>
+inline T distance(const Vec3<T>& a, const Vec3<T>& b) {
+  using std::sqrt;
+  return sqrt(norm_squared(a - b));
+}
+
+// Distance from point p to segment [a, b].
+template <class T>
+inline T point_segment_distance(const Vec3<T>& p, const Vec3<T>& a, const Vec3<T>& b) {
+  const Vec3<T> ab = b - a;
+  const T len2 = norm_squared(ab);
+  T t = T(0);
+  if (len2 > T(0)) t = clamp01(dot(p - a, ab) / len2);
+  return distance(p, a + t * ab);
+}
+
+// Distance between segments [p1, q1] and [p2, q2].
+template <class T>
+inline T segment_segment_distance(const Vec3<T>& p1, const Vec3<T>& q1, const Vec3<T>& p2,
+                                  const Vec3<T>& q2) {
+  const Vec3<T> d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const T a = norm_squared(d1), e = norm_squared(d2), f = dot(d2, r);
+  const T eps = T(1e-12);
+  T s = T(0), t = T(0);
+  if (a <= eps && e <= eps) return distance(p1, p2);
+  if (a <= eps) {
+    t = clamp01(f / e);
+  } else {
+    const T c = dot(d1, r);
+    if (e <= eps) {
+      s = clamp01(-c / a);
+    } else {
+      const T b = dot(d1, d2);
+      const T denom = a * e - b * b;
+      if (denom > eps) s = clamp01((b * f - c * e) / denom);
+      t = (b * s + f) / e;
+      if (t < T(0)) {
+        t = T(0);
+        s = clamp01(-c / a);
+      } else if (t > T(1)) {
+        t = T(1);
+        s = clamp01((b - c) / a);
+      }
+    }
+  }
+  return distance(p1 + s * d1, p2 + t * d2);
+}
+
+}  // namespace evade
+EVADE_STRICT_FP_END

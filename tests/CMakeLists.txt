@@ -1,0 +1,20 @@
+# GoogleTest suite, run by CTest. Each area keeps its list in its own file.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# evade_add_test(NAME SOURCES ... LIBS ...): one gtest binary, tests discovered by CTest.
+function(evade_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE EVADE_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+                                             EVADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  evade_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+include(runtime_tests.cmake)
+if(EVADE_BUILD_TRAIN)
+  include(train_tests.cmake)
+endif()
+include(model_file_tests.cmake OPTIONAL)

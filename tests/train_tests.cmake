@@ -1,0 +1,4 @@
+evade_add_test(test_sim
+  SOURCES test_sim.cpp test_cli.cpp
+  LIBS evade::train)
+add_dependencies(test_sim evade)
