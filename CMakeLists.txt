@@ -25,6 +25,7 @@ if(EVADE_SANITIZE)
 endif()
 
 add_subdirectory(runtime)
+add_subdirectory(codegen)
 if(EVADE_BUILD_TRAIN)
   add_subdirectory(train)
 endif()

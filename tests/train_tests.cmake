@@ -2,3 +2,6 @@ evade_add_test(test_sim
   SOURCES test_sim.cpp test_cli.cpp
   LIBS evade::train)
 add_dependencies(test_sim evade)
+evade_add_test(test_env
+  SOURCES test_env.cpp
+  LIBS evade::train)

@@ -14,5 +14,6 @@ struct CliError : std::runtime_error {
 
 void register_fk(CLI::App& app);
 void register_mjcf(CLI::App& app);
+void register_eval(CLI::App& app);
 
 }  // namespace evade::cli

@@ -8,8 +8,11 @@
 
 namespace evade {
 
-// Stiff enough that the rate-limited command is tracked within a few milliseconds; the implicit
-// integrator keeps these stable at dt = 2 ms. Forces saturate at the rated joint torques.
+// Stiff enough that the rate-limited command is tracked within one physics step; the implicit
+// integrator keeps these stable at dt = 2 ms. No forcerange: MuJoCo 2.2's implicit integrator
+// linearises the servo's damping even while the force is clamped, which would cap the
+// acceleration far below the benchmark's 40 rad/s^2. Under that limit the servo torques stay
+// below the UR5e's rated torques anyway (asserted by tests/test_sim.cpp).
 const double kServoGain[6] = {2000.0, 2000.0, 1000.0, 200.0, 200.0, 50.0};
 
 namespace {
@@ -115,9 +118,7 @@ std::string ur5e_scene_mjcf() {
     << "  <actuator>\n";
   for (int i = 1; i <= ur5e::kNumJoints; ++i) {
     x << "    <velocity name=\"servo" << i << "\" joint=\"joint" << i << "\" kv=\"" << kServoGain[i - 1]
-      << "\" ctrlrange=\"" << -spec::kMaxJointSpeed << ' ' << spec::kMaxJointSpeed
-      << "\" forcerange=\"" << -ur5e::kJointTorqueLimit[i - 1] << ' '
-      << ur5e::kJointTorqueLimit[i - 1] << "\"/>\n";
+      << "\" ctrlrange=\"" << -spec::kMaxJointSpeed << ' ' << spec::kMaxJointSpeed << "\"/>\n";
   }
   x << "  </actuator>\n</mujoco>\n";
   return x.str();

@@ -1,0 +1,3 @@
+# Code generation: model files in, bit-exact embedded C++ out.
+# model_file: reads and writes the policy.safetensors model files (no MuJoCo, Ceres or Eigen).
+add_subdirectory(model_file)

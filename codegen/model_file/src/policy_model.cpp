@@ -1,0 +1,477 @@
+#include "evade/model_file/policy_model.hpp"
+
+#include <charconv>
+#include <climits>
+#include <cmath>
+#include <map>
+#include <set>
+#include <system_error>
+
+#include "bounded_json.hpp"
+#include "evade/model_file/content_hash.hpp"
+
+namespace evade {
+namespace {
+
+constexpr int kMaxTrainingConfigDepth = 64;
+constexpr double kActionScaleTolerance = 1e-12;  // relative; the string round-trips exactly
+
+std::string tensor_field(const std::string& name) {
+  return "tensor " + quote_for_message(name);
+}
+std::string metadata_field(const std::string& key) {
+  return "metadata " + quote_for_message(key);
+}
+
+std::string latent_weight_name(size_t layer) {
+  return "latent_pi." + std::to_string(2 * layer) + ".weight";
+}
+std::string latent_bias_name(size_t layer) {
+  return "latent_pi." + std::to_string(2 * layer) + ".bias";
+}
+
+std::string shape_text(const std::vector<int64_t>& shape) {
+  std::string text = "[";
+  for (size_t i = 0; i < shape.size(); ++i) text += (i ? ", " : "") + std::to_string(shape[i]);
+  return text + "]";
+}
+
+// Whole-string integer, as written by std::to_chars: no sign but '-', no spaces.
+bool parse_int(const std::string& text, int* value) {
+  const char* end = text.data() + text.size();
+  const auto [ptr, error] = std::from_chars(text.data(), end, *value);
+  return error == std::errc() && ptr == end && !text.empty();
+}
+
+bool parse_finite_double(const std::string& text, double* value) {
+  const char* end = text.data() + text.size();
+  const auto [ptr, error] = std::from_chars(text.data(), end, *value);
+  return error == std::errc() && ptr == end && !text.empty() && std::isfinite(*value);
+}
+
+std::string format_double(double value) {
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, result.ptr);
+}
+
+std::string known_layouts_text() {
+  std::string text;
+  for (const ObsLayoutInfo& info : kObsLayouts)
+    text +=
+        (text.empty() ? "" : ", ") + std::string(info.name) + " (" + std::to_string(info.dim) + ")";
+  return text;
+}
+
+// Interprets a SafetensorsFile as a policy; every refusal names the tensor or metadata key.
+class PolicyReader {
+ public:
+  PolicyReader(const SafetensorsFile& file, const std::string& source)
+      : file_(file), source_(source) {}
+
+  PolicyModel read() {
+    index_tensors();
+    read_format();
+    PolicyModel model;
+    model.format_version = read_int_key(policy_key::kFormatVersion, kPolicyFormatVersion);
+    if (model.format_version != kPolicyFormatVersion)
+      fail(metadata_field(policy_key::kFormatVersion),
+           "unknown format version " + std::to_string(model.format_version) +
+               "; this build reads version " + std::to_string(kPolicyFormatVersion) +
+               " (written by a newer evade?)");
+    read_layers(&model);
+    check_no_unexpected_tensors();
+    read_layout(&model);
+    read_scalars(&model);
+    check_values(model);
+    check_content_hash(&model);
+    return model;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& field, const std::string& problem,
+                         uint64_t offset = ModelFileError::kNoOffset) const {
+    throw ModelFileError(source_, field, problem, offset);
+  }
+
+  void index_tensors() {
+    for (const Tensor& tensor : file_.tensors) {
+      if (!tensors_.emplace(tensor.name, &tensor).second)
+        fail(tensor_field(tensor.name), "appears twice");
+      check_shape_matches_values(tensor);
+    }
+  }
+
+  // Files from parse_safetensors are consistent; one assembled in memory might not be.
+  void check_shape_matches_values(const Tensor& tensor) const {
+    uint64_t count = 1;
+    for (const int64_t dim : tensor.shape) {
+      if (dim < 0 || (dim > 0 && count > tensor.values.size() / static_cast<uint64_t>(dim))) {
+        count = tensor.values.size() + 1;  // negative, or more elements than values
+        break;
+      }
+      count *= static_cast<uint64_t>(dim);
+    }
+    if (count != tensor.values.size())
+      fail(tensor_field(tensor.name), "shape " + shape_text(tensor.shape) + " does not match its " +
+                                          std::to_string(tensor.values.size()) + " values");
+  }
+
+  const std::string* metadata(const char* key) const {
+    const auto it = file_.metadata.find(key);
+    return it == file_.metadata.end() ? nullptr : &it->second;
+  }
+
+  // The value of key; nullptr if absent from a foreign file, an error if absent from an evade one.
+  const std::string* lookup(const char* key) const {
+    const std::string* value = metadata(key);
+    if (value == nullptr && is_evade_file_)
+      fail(metadata_field(key), std::string("missing; every \"") + kPolicyFormat +
+                                    "\" file has it (the writer was incomplete or the key was "
+                                    "renamed)");
+    return value;
+  }
+
+  int read_int_key(const char* key, int fallback) const {
+    const std::string* text = lookup(key);
+    if (text == nullptr) return fallback;
+    int value = 0;
+    if (!parse_int(*text, &value))
+      fail(metadata_field(key), quote_for_message(*text) + " is not an integer");
+    return value;
+  }
+
+  double read_double_key(const char* key, double fallback) const {
+    const std::string* text = lookup(key);
+    if (text == nullptr) return fallback;
+    double value = 0;
+    if (!parse_finite_double(*text, &value))
+      fail(metadata_field(key), quote_for_message(*text) + " is not a finite number");
+    return value;
+  }
+
+  std::string read_string_key(const char* key, const std::string& fallback) const {
+    const std::string* text = lookup(key);
+    return text == nullptr ? fallback : *text;
+  }
+
+  void read_format() {
+    const std::string* format = metadata(policy_key::kFormat);
+    if (format == nullptr || *format == "pt") return;  // saved by an SB3 / Hugging Face user
+    if (*format != kPolicyFormat)
+      fail(metadata_field(policy_key::kFormat),
+           quote_for_message(*format) + " is not a policy model format (expected \"" +
+               kPolicyFormat + "\", or no format / \"pt\" for a plain SB3 actor state_dict)");
+    is_evade_file_ = true;
+  }
+
+  const Tensor* find(const std::string& name) {
+    const auto it = tensors_.find(name);
+    if (it == tensors_.end()) return nullptr;
+    used_.insert(name);
+    return it->second;
+  }
+
+  const Tensor& require(const std::string& name, const std::string& hint) {
+    const Tensor* tensor = find(name);
+    if (tensor == nullptr) fail(tensor_field(name), "missing" + hint);
+    return *tensor;
+  }
+
+  // A tensor of the given shape, with "what" saying what its dimensions are.
+  void expect_shape(const Tensor& tensor, const std::vector<int64_t>& shape,
+                    const std::string& what) const {
+    if (tensor.shape != shape)
+      fail(tensor_field(tensor.name), "has shape " + shape_text(tensor.shape) + ", expected " +
+                                          shape_text(shape) + " (" + what + ")");
+  }
+
+  // A [rows, cols] matrix with positive sizes that fit an int.
+  void expect_matrix(const Tensor& tensor) const {
+    if (tensor.shape.size() != 2 || tensor.shape[0] < 1 || tensor.shape[1] < 1 ||
+        tensor.shape[0] > INT_MAX || tensor.shape[1] > INT_MAX)
+      fail(tensor_field(tensor.name),
+           "has shape " + shape_text(tensor.shape) + ", expected a [out, in] weight matrix");
+  }
+
+  void read_layers(PolicyModel* model) {
+    std::string hint =
+        " (an SB3 SAC actor state_dict has latent_pi.0.weight, latent_pi.0.bias, ..., mu.weight, "
+        "mu.bias, log_std.weight, log_std.bias)";
+    if (tensors_.count("actor.latent_pi.0.weight"))
+      hint += "; this looks like model.policy.state_dict(): save model.policy.actor.state_dict()";
+    int64_t inputs = 0;
+    for (size_t layer = 0;; ++layer) {
+      const std::string weight_name = latent_weight_name(layer);
+      const Tensor* weight = layer == 0 ? &require(weight_name, hint) : find(weight_name);
+      if (weight == nullptr) break;
+      expect_matrix(*weight);
+      if (layer == 0) inputs = weight->shape[1];
+      const int64_t outputs = weight->shape[0];
+      expect_shape(*weight, {outputs, inputs},
+                   layer == 0 ? "hidden width, observation size"
+                              : "hidden width, width of " + latent_weight_name(layer - 1));
+      const Tensor& bias = require(latent_bias_name(layer), "");
+      expect_shape(bias, {outputs}, "one per output of " + weight_name);
+      model->hidden.push_back(static_cast<int>(outputs));
+      model->weights.push_back(weight->values);
+      model->biases.push_back(bias.values);
+      inputs = outputs;
+    }
+    model->obs_dim = static_cast<int>(tensors_.at(latent_weight_name(0))->shape[1]);
+    // A latent_pi tensor outside the chain means a gap or an odd index (ReLU has no weights).
+    for (const auto& [name, tensor] : tensors_)
+      if (name.rfind("latent_pi.", 0) == 0 && !used_.count(name))
+        fail(tensor_field(name),
+             "is not part of the hidden layer chain: layers are latent_pi.0, latent_pi.2, ... "
+             "(nn.Linear at even indices, ReLU between) with no gaps, each with weight and bias");
+
+    const int64_t last = model->hidden.back();
+    const std::string head_shape =
+        "6 joint speeds, width of " + latent_weight_name(model->hidden.size() - 1);
+    const Tensor& mu_w = require("mu.weight", hint);
+    expect_shape(mu_w, {kActionDim, last}, head_shape);
+    const Tensor& mu_b = require("mu.bias", hint);
+    expect_shape(mu_b, {kActionDim}, "6 joint speeds");
+    const Tensor& log_std_w = require("log_std.weight", hint);
+    expect_shape(log_std_w, {kActionDim, last}, head_shape);
+    const Tensor& log_std_b = require("log_std.bias", hint);
+    expect_shape(log_std_b, {kActionDim}, "6 joint speeds");
+    model->act_dim = kActionDim;
+    model->mu_w = mu_w.values;
+    model->mu_b = mu_b.values;
+    model->log_std_w = log_std_w.values;
+    model->log_std_b = log_std_b.values;
+
+    const Tensor* mean = find("obs_rms.mean");
+    const Tensor* var = find("obs_rms.var");
+    if ((mean == nullptr) != (var == nullptr))
+      fail(tensor_field(mean ? "obs_rms.var" : "obs_rms.mean"),
+           "missing; observation normalisation needs both obs_rms.mean and obs_rms.var");
+    model->has_obs_norm = mean != nullptr;
+    if (model->has_obs_norm) {
+      expect_shape(*mean, {model->obs_dim}, "observation size");
+      expect_shape(*var, {model->obs_dim}, "observation size");
+      model->obs_mean = mean->values;
+      model->obs_var = var->values;
+    }
+  }
+
+  void check_no_unexpected_tensors() const {
+    for (const auto& [name, tensor] : tensors_) {
+      if (used_.count(name)) continue;
+      std::string problem =
+          "is not part of an SB3 SAC actor (latent_pi.0, latent_pi.2, ... Linear layers, mu, "
+          "log_std, optional obs_rms.mean/var)";
+      if (name.rfind("actor.", 0) == 0 || name.rfind("critic", 0) == 0)
+        problem += "; save model.policy.actor.state_dict(), not model.policy.state_dict()";
+      fail(tensor_field(name), problem);
+    }
+  }
+
+  void read_layout(PolicyModel* model) const {
+    const std::string* name = lookup(policy_key::kObsLayout);
+    ObsLayoutInfo layout{};
+    if (name == nullptr) {
+      // An SB3 user's file without metadata: only the paper's observation is assumed.
+      if (model->obs_dim != kPaperObsDim)
+        fail(
+            metadata_field(policy_key::kObsLayout),
+            "missing, and latent_pi.0.weight takes " + std::to_string(model->obs_dim) +
+                " observations, not the paper layout's " + std::to_string(kPaperObsDim) +
+                "; add __metadata__ {\"obs_layout\": <name>} with one of: " + known_layouts_text());
+      find_obs_layout("paper", &layout);
+    } else if (!find_obs_layout(name->c_str(), &layout)) {
+      fail(metadata_field(policy_key::kObsLayout), "unknown observation layout " +
+                                                       quote_for_message(*name) +
+                                                       " (known: " + known_layouts_text() + ")");
+    }
+    if (model->obs_dim != layout.dim)
+      fail(tensor_field(latent_weight_name(0)),
+           "takes " + std::to_string(model->obs_dim) + " observations, but obs_layout '" +
+               layout.name + "' has " + std::to_string(layout.dim));
+    const int obs_dim = read_int_key(policy_key::kObsDim, layout.dim);
+    if (obs_dim != layout.dim)
+      fail(metadata_field(policy_key::kObsDim), "is " + std::to_string(obs_dim) +
+                                                    ", but obs_layout '" + layout.name + "' has " +
+                                                    std::to_string(layout.dim));
+    model->layout_name = layout.name;
+  }
+
+  void read_scalars(PolicyModel* model) const {
+    const int act_dim = read_int_key(policy_key::kActDim, kActionDim);
+    if (act_dim != kActionDim)
+      fail(metadata_field(policy_key::kActDim), "is " + std::to_string(act_dim) +
+                                                    "; the UR5e action has " +
+                                                    std::to_string(kActionDim) + " joint speeds");
+
+    model->action_scale = read_double_key(policy_key::kActionScale, spec::kActionScale);
+    if (std::fabs(model->action_scale - spec::kActionScale) >
+        kActionScaleTolerance * spec::kActionScale)
+      fail(metadata_field(policy_key::kActionScale),
+           "is " + format_double(model->action_scale) + ", but benchmark version " +
+               std::to_string(spec::kBenchmarkVersion) + " commands qdot = a * " +
+               format_double(spec::kActionScale));
+
+    const std::string activation = read_string_key(policy_key::kActivation, "relu");
+    if (activation != "relu" && activation != "ReLU")
+      fail(metadata_field(policy_key::kActivation),
+           quote_for_message(activation) + " is not supported (only relu, SB3's SAC default)");
+    model->activation = "relu";
+
+    model->benchmark_version = read_int_key(policy_key::kBenchmarkVersion, spec::kBenchmarkVersion);
+    if (model->benchmark_version != spec::kBenchmarkVersion)
+      fail(metadata_field(policy_key::kBenchmarkVersion),
+           "the model was trained for benchmark version " +
+               std::to_string(model->benchmark_version) + ", this build implements version " +
+               std::to_string(spec::kBenchmarkVersion));
+
+    model->obs_norm_eps = read_double_key(policy_key::kObsNormEps, kDefaultObsNormEps);
+    if (!(model->obs_norm_eps > 0))
+      fail(metadata_field(policy_key::kObsNormEps), "must be > 0 (it keeps sqrt(var + eps) > 0)");
+    model->obs_clip = read_double_key(policy_key::kObsClip, kDefaultObsClip);
+    if (!(model->obs_clip > 0)) fail(metadata_field(policy_key::kObsClip), "must be > 0");
+
+    model->training_config_json = read_string_key(policy_key::kTrainingConfig, "");
+    if (!model->training_config_json.empty()) {
+      const char* text = model->training_config_json.data();
+      parse_bounded_json(text, text + model->training_config_json.size(), kMaxTrainingConfigDepth,
+                         source_, metadata_field(policy_key::kTrainingConfig) + " (JSON text)", 0);
+    }
+    model->git_commit = read_string_key(policy_key::kGitCommit, "");
+  }
+
+  void check_finite(const Tensor& tensor) const {
+    for (size_t i = 0; i < tensor.values.size(); ++i) {
+      const float value = tensor.values[i];
+      if (std::isfinite(value)) continue;
+      std::string where = "element " + std::to_string(i);
+      if (tensor.shape.size() == 2)
+        where += " (row " + std::to_string(i / static_cast<uint64_t>(tensor.shape[1])) +
+                 ", column " + std::to_string(i % static_cast<uint64_t>(tensor.shape[1])) + ")";
+      const std::string what = std::isnan(value) ? "NaN" : (value > 0 ? "+Inf" : "-Inf");
+      uint64_t offset = ModelFileError::kNoOffset;
+      if (tensor.file_offset != 0)
+        offset = tensor.file_offset + i * safetensors_dtype_size(tensor.stored_dtype);
+      fail(tensor_field(tensor.name), where + " is " + what + "; every weight must be finite",
+           offset);
+    }
+  }
+
+  void check_values(const PolicyModel& model) const {
+    for (const Tensor& tensor : file_.tensors) check_finite(tensor);
+    if (!model.has_obs_norm) return;
+    for (size_t i = 0; i < model.obs_var.size(); ++i)
+      if (model.obs_var[i] < 0)
+        fail(tensor_field("obs_rms.var"), "element " + std::to_string(i) + " is " +
+                                              format_double(model.obs_var[i]) +
+                                              "; a variance must be >= 0");
+  }
+
+  void check_content_hash(PolicyModel* model) const {
+    const std::string* stated = lookup(policy_key::kContentHash);
+    if (stated == nullptr) return;
+    const std::string field = metadata_field(policy_key::kContentHash);
+    const std::string prefix = kContentHashPrefix;
+    const bool well_formed =
+        stated->size() == prefix.size() + 64 && stated->compare(0, prefix.size(), prefix) == 0 &&
+        stated->find_first_not_of("0123456789abcdef", prefix.size()) == std::string::npos;
+    if (!well_formed)
+      fail(field, quote_for_message(*stated) + " is not \"sha256:\" and 64 lowercase hex digits");
+    const std::string actual = tensor_content_hash(file_.tensors);
+    if (*stated != actual)
+      fail(field, "the file says " + *stated + " but its tensor data hashes to " + actual +
+                      " (corrupted or edited weights)");
+    model->content_hash = actual;
+  }
+
+  const SafetensorsFile& file_;
+  const std::string& source_;
+  bool is_evade_file_ = false;
+  std::map<std::string, const Tensor*> tensors_;
+  std::set<std::string> used_;
+};
+
+// Builds a tensor from model fields, refusing a value count that disagrees with the shape.
+Tensor make_tensor(const std::string& name, std::vector<int64_t> shape,
+                   const std::vector<float>& values, const std::string& field_name) {
+  int64_t count = 1;
+  for (const int64_t dim : shape) {
+    if (dim < 1)
+      throw ModelFileError("policy_to_safetensors", field_name,
+                           "sizes must be >= 1, shape would be " + shape_text(shape));
+    count *= dim;  // each dim is an int, the product of two fits int64
+  }
+  if (static_cast<uint64_t>(count) != values.size())
+    throw ModelFileError("policy_to_safetensors", field_name,
+                         "has " + std::to_string(values.size()) + " values, but " + name +
+                             " of shape " + shape_text(shape) + " needs " + std::to_string(count));
+  Tensor tensor;
+  tensor.name = name;
+  tensor.shape = std::move(shape);
+  tensor.values = values;
+  return tensor;
+}
+
+}  // namespace
+
+PolicyModel policy_from_safetensors(const SafetensorsFile& file, const std::string& source) {
+  return PolicyReader(file, source).read();
+}
+
+SafetensorsFile policy_to_safetensors(const PolicyModel& model) {
+  const std::string source = "policy_to_safetensors";
+  if (model.hidden.empty())
+    throw ModelFileError(source, "hidden", "a policy needs at least one hidden layer");
+  if (model.weights.size() != model.hidden.size() || model.biases.size() != model.hidden.size())
+    throw ModelFileError(source, "weights", "need one weight matrix and bias per hidden layer");
+  SafetensorsFile file;
+  int64_t inputs = model.obs_dim;
+  for (size_t k = 0; k < model.hidden.size(); ++k) {
+    const std::string layer = "[" + std::to_string(k) + "]";
+    file.tensors.push_back(make_tensor(latent_weight_name(k), {model.hidden[k], inputs},
+                                       model.weights[k], "weights" + layer));
+    file.tensors.push_back(
+        make_tensor(latent_bias_name(k), {model.hidden[k]}, model.biases[k], "biases" + layer));
+    inputs = model.hidden[k];
+  }
+  file.tensors.push_back(make_tensor("mu.weight", {model.act_dim, inputs}, model.mu_w, "mu_w"));
+  file.tensors.push_back(make_tensor("mu.bias", {model.act_dim}, model.mu_b, "mu_b"));
+  file.tensors.push_back(
+      make_tensor("log_std.weight", {model.act_dim, inputs}, model.log_std_w, "log_std_w"));
+  file.tensors.push_back(
+      make_tensor("log_std.bias", {model.act_dim}, model.log_std_b, "log_std_b"));
+  if (model.has_obs_norm) {
+    file.tensors.push_back(
+        make_tensor("obs_rms.mean", {model.obs_dim}, model.obs_mean, "obs_mean"));
+    file.tensors.push_back(make_tensor("obs_rms.var", {model.obs_dim}, model.obs_var, "obs_var"));
+  }
+
+  auto& meta = file.metadata;
+  meta[policy_key::kFormat] = kPolicyFormat;
+  meta[policy_key::kFormatVersion] = std::to_string(model.format_version);
+  meta[policy_key::kObsLayout] = model.layout_name;
+  meta[policy_key::kObsDim] = std::to_string(model.obs_dim);
+  meta[policy_key::kActDim] = std::to_string(model.act_dim);
+  meta[policy_key::kActionScale] = format_double(model.action_scale);
+  meta[policy_key::kActivation] = model.activation;
+  meta[policy_key::kBenchmarkVersion] = std::to_string(model.benchmark_version);
+  meta[policy_key::kTrainingConfig] = model.training_config_json;
+  meta[policy_key::kGitCommit] = model.git_commit;
+  meta[policy_key::kObsNormEps] = format_double(model.obs_norm_eps);
+  meta[policy_key::kObsClip] = format_double(model.obs_clip);
+  meta[policy_key::kContentHash] = tensor_content_hash(file.tensors);
+
+  policy_from_safetensors(file, source);  // never write what cannot be read back
+  return file;
+}
+
+PolicyModel read_policy_model(const std::string& path) {
+  return policy_from_safetensors(read_safetensors(path), path);
+}
+
+void write_policy_model_atomic(const std::string& path, const PolicyModel& model) {
+  write_safetensors_atomic(path, policy_to_safetensors(model));
+}
+
+}  // namespace evade

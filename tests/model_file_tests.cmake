@@ -1,0 +1,5 @@
+evade_add_test(test_model_file
+  SOURCES test_safetensors.cpp test_policy_model.cpp
+  LIBS evade::model_file)
+# The evade-model command line tests run the tool from build/bin.
+add_dependencies(test_model_file evade-model)

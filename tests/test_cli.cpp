@@ -1,0 +1,122 @@
+// The `evade` command line: fk output and its bad-input handling.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <array>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "evade/runtime/kinematics.hpp"
+
+namespace {
+
+struct CommandResult {
+  int status;
+  std::string out;  // stdout and stderr
+};
+
+CommandResult run(const std::string& args) {
+  const std::string cmd = std::string(EVADE_BIN_DIR) + "/evade " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  CommandResult r{-1, ""};
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+TEST(CliFk, JsonMatchesLibrary) {
+  const CommandResult r = run("fk --q 0.1,-1.2,1.3,-0.4,0.5,0.6 --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  const double q[6] = {0.1, -1.2, 1.3, -0.4, 0.5, 0.6};
+  evade::FkResult<double> fk;
+  evade::forward_kinematics(q, &fk);
+  ASSERT_EQ(j["ee"].size(), 3u);
+  EXPECT_DOUBLE_EQ(j["ee"][0].get<double>(), fk.frame[6].p.x);
+  EXPECT_DOUBLE_EQ(j["ee"][1].get<double>(), fk.frame[6].p.y);
+  EXPECT_DOUBLE_EQ(j["ee"][2].get<double>(), fk.frame[6].p.z);
+  ASSERT_EQ(j["points"].size(), 10u);
+  for (int k = 0; k < 10; ++k) {
+    EXPECT_DOUBLE_EQ(j["points"][k][0].get<double>(), fk.points[k].x);
+    EXPECT_DOUBLE_EQ(j["points"][k][2].get<double>(), fk.points[k].z);
+  }
+}
+
+TEST(CliFk, BadInputExitsNonZeroWithMessage) {
+  struct Case {
+    const char* args;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"fk --q 1,2,3 --json", "expected 6"},
+      {"fk --q 1,2,3,4,5,6,7", "expected 6"},
+      {"fk --q 1,2,abc,4,5,6", "'abc' is not a number"},
+      {"fk --q 1,2,nan,4,5,6", "'nan' is not finite"},
+      {"fk --q 1,2,inf,4,5,6", "'inf' is not finite"},
+      {"fk --q 1,,3,4,5,6", "empty value"},
+      {"fk", "--q"},
+  };
+  for (const Case& c : cases) {
+    const CommandResult r = run(c.args);
+    EXPECT_NE(r.status, 0) << c.args;
+    EXPECT_NE(r.out.find(c.message), std::string::npos) << c.args << " -> " << r.out;
+  }
+}
+
+}  // namespace
+
+namespace {
+
+TEST(CliEval, BadInputExitsNonZeroWithMessage) {
+  struct Case {
+    const char* args;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"eval --controller scripted --dataset 4d", "unknown dataset '4d'"},
+      {"eval --controller scripted --dataset 1d --seeds 0", "--seeds: must be >= 1, got 0"},
+      {"eval --controller scripted --dataset 1d --episodes -5", "--episodes: must be >= 1, got -5"},
+      {"eval --controller scripted --dataset 1d --threads 0", "--threads: must be >= 1"},
+      {"eval --controller warp --dataset 1d", "unknown controller kind 'warp'"},
+      {"eval --controller scripted:x --dataset 1d", "takes no argument"},
+      {"eval --dataset 1d", "--controller"},
+  };
+  for (const Case& c : cases) {
+    const CommandResult r = run(c.args);
+    EXPECT_NE(r.status, 0) << c.args;
+    EXPECT_NE(r.out.find(c.message), std::string::npos) << c.args << " -> " << r.out;
+  }
+}
+
+TEST(CliEval, JsonReportHasTheDocumentedLayout) {
+  const std::string path = testing::TempDir() + "/evade_eval_report.json";
+  const CommandResult r =
+      run("eval --controller scripted --dataset 2d --seeds 2 --episodes 5 --json " + path);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("Success Rate (%)"), std::string::npos);
+  FILE* f = std::fopen(path.c_str(), "r");
+  ASSERT_NE(f, nullptr);
+  const auto j = nlohmann::json::parse(f);
+  std::fclose(f);
+  for (const char* key : {"success", "collision", "failure", "episode_length"}) {
+    ASSERT_TRUE(j["summary"].contains(key)) << key;
+    EXPECT_TRUE(j["summary"][key].contains("mean"));
+    EXPECT_TRUE(j["summary"][key].contains("std"));
+  }
+  EXPECT_EQ(j["seeds"].size(), 2u);
+  ASSERT_EQ(j["episodes"].size(), 10u);
+  const auto& e = j["episodes"][0];
+  for (const char* key : {"outcome", "type", "steps", "min_clearance"})
+    EXPECT_TRUE(e.contains(key)) << key;
+  const double sum = j["summary"]["success"]["mean"].get<double>() +
+                     j["summary"]["collision"]["mean"].get<double>() +
+                     j["summary"]["failure"]["mean"].get<double>();
+  EXPECT_NEAR(sum, 100.0, 1e-9);
+}
+
+}  // namespace

@@ -1,0 +1,277 @@
+// The benchmark episode: rules and rewards in hand-built situations, reachability with the
+// scripted servo, observation builder vs MuJoCo, determinism across thread counts.
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "evade/runtime/benchmark_spec.hpp"
+#include "evade/runtime/kinematics.hpp"
+#include "evade/runtime/observation.hpp"
+#include "evade/train/evaluator.hpp"
+#include "evade/train/reach_env.hpp"
+#include "evade/train/scripted_controller.hpp"
+#include "evade/train/vec_env.hpp"
+
+namespace {
+
+using namespace evade;
+
+std::shared_ptr<const SimModel> model() {
+  static auto m = SimModel::load();
+  return m;
+}
+
+// An episode with the robot at q, a stationary obstacle at `obstacle` and the given target.
+EpisodeSpec hand_built(const double q[6], const double target[3], const double obstacle[3],
+                       double radius) {
+  EpisodeSpec e;
+  for (int j = 0; j < 6; ++j) e.q0[j] = q[j];
+  for (int a = 0; a < 3; ++a) e.target[a] = target[a];
+  e.obstacle_radius = radius;
+  e.motion.type = MotionType::kCircular;  // zero radius: a circle that stays at its centre
+  for (int a = 0; a < 3; ++a) e.motion.frame.origin[a] = obstacle[a];
+  e.motion.frame.e1[0] = e.motion.frame.e2[1] = e.motion.frame.e3[2] = 1.0;
+  e.motion.angular_speed = 1.0;
+  e.noise_seed = 99;
+  return e;
+}
+
+EnvOptions quiet_options() {
+  EnvOptions o;
+  o.observation_noise = false;
+  o.action_noise = false;
+  return o;
+}
+
+const double kZero[6] = {0, 0, 0, 0, 0, 0};
+const double kFar[3] = {5.0, 5.0, 5.0};
+
+double ee_distance(const ReachEnv& env) {
+  const double* ee = env.ee_position();
+  const double* t = env.episode().target;
+  return std::sqrt((ee[0] - t[0]) * (ee[0] - t[0]) + (ee[1] - t[1]) * (ee[1] - t[1]) +
+                   (ee[2] - t[2]) * (ee[2] - t[2]));
+}
+
+TEST(EpisodeRules, SuccessGivesProximityPlusBonus) {
+  FkResult<double> fk;
+  forward_kinematics(spec::kStartPose, &fk);
+  const double target[3] = {fk.frame[6].p.x + 0.03, fk.frame[6].p.y, fk.frame[6].p.z};
+  ReachEnv env(model(), quiet_options());
+  env.reset(hand_built(spec::kStartPose, target, kFar, 0.05));
+  const StepResult r = env.step_action(kZero);
+  EXPECT_EQ(r.outcome, Outcome::kSuccess);
+  const RewardWeights w;
+  const double d = ee_distance(env);
+  EXPECT_NEAR(r.reward, w.alpha * std::pow(1 - d, 3) + w.beta * (spec::kMaxSteps - 1) + w.gamma,
+              1e-9);
+}
+
+TEST(EpisodeRules, ObstacleCollisionIsPenalised) {
+  FkResult<double> fk;
+  forward_kinematics(spec::kStartPose, &fk);
+  const double on_arm[3] = {fk.points[1].x, fk.points[1].y, fk.points[1].z};  // upper arm
+  const double target[3] = {0.6, -0.4, 0.2};
+  ReachEnv env(model(), quiet_options());
+  env.reset(hand_built(spec::kStartPose, target, on_arm, 0.05));
+  const StepResult r = env.step_action(kZero);
+  EXPECT_EQ(r.outcome, Outcome::kCollisionObstacle);
+  EXPECT_LT(env.min_clearance(), 0.0);
+  const RewardWeights w;
+  EXPECT_NEAR(r.reward,
+              w.alpha * std::pow(1 - ee_distance(env), 3) - w.delta * (spec::kMaxSteps - 1), 1e-9);
+}
+
+TEST(EpisodeRules, SelfCollision) {
+  const double folded[6] = {2.54, -0.3, 2.7, 0, -1.57, 0};  // forearm folded onto the base
+  const double target[3] = {0.6, -0.4, 0.2};
+  ReachEnv env(model(), quiet_options());
+  env.reset(hand_built(folded, target, kFar, 0.05));
+  const StepResult r = env.step_action(kZero);
+  EXPECT_EQ(r.outcome, Outcome::kCollisionSelf);
+  EXPECT_NEAR(r.reward,
+              std::pow(1 - ee_distance(env), 3) - RewardWeights().delta * (spec::kMaxSteps - 1),
+              1e-9);
+}
+
+TEST(EpisodeRules, FloorCollision) {
+  const double down[6] = {0, 0, ur5e::kPi / 2, 0, 0, 0};  // forearm pointing through the floor
+  const double target[3] = {0.6, -0.4, 0.2};
+  ReachEnv env(model(), quiet_options());
+  env.reset(hand_built(down, target, kFar, 0.05));
+  EXPECT_EQ(env.step_action(kZero).outcome, Outcome::kCollisionFloor);
+}
+
+TEST(EpisodeRules, BoundaryViolationIsFailure) {
+  const double target[3] = {0.6, -0.4, 0.2};
+  ReachEnv env(model(), quiet_options());
+  env.reset(hand_built(kZero, target, kFar, 0.05));  // zero pose: arm stretched to x = -0.82
+  const StepResult r = env.step_action(kZero);
+  EXPECT_EQ(r.outcome, Outcome::kBoundary);
+  EXPECT_TRUE(is_failure(r.outcome));
+  EXPECT_NEAR(r.reward,
+              std::pow(1 - ee_distance(env), 3) - RewardWeights().epsilon * (spec::kMaxSteps - 1),
+              1e-9);
+}
+
+TEST(EpisodeRules, TimeoutAfterMaxStepsWithoutTerminalReward) {
+  const double target[3] = {0.6, -0.4, 0.2};
+  ReachEnv env(model(), quiet_options());
+  env.reset(hand_built(spec::kStartPose, target, kFar, 0.05));
+  StepResult r{0, Outcome::kRunning};
+  double sum = 0;
+  while (r.outcome == Outcome::kRunning) {
+    r = env.step_action(kZero);
+    sum += r.reward;
+  }
+  EXPECT_EQ(r.outcome, Outcome::kTimeout);
+  EXPECT_EQ(env.steps(), spec::kMaxSteps);
+  EXPECT_NEAR(r.reward, std::pow(1 - ee_distance(env), 3), 1e-12);
+  EXPECT_NEAR(env.episode_return(), sum, 1e-9);
+}
+
+TEST(Scripted, ReachesEveryTargetWithoutObstacle) {
+  EvalOptions o;
+  o.dataset = Dataset::kCombined;
+  o.seeds = 3;
+  o.episodes = 100;
+  o.env.obstacle = false;
+  const EvalReport r = evaluate([] { return std::make_unique<ScriptedController>(); }, o, model());
+  EXPECT_DOUBLE_EQ(r.success.mean, 100.0);
+  std::printf("scripted without obstacle: %.1f%% success, mean length %.1f steps\n", r.success.mean,
+              r.episode_length.mean);
+}
+
+TEST(Scripted, ReportsNoAvoidanceFloorWithObstacle) {
+  EvalOptions o;
+  o.seeds = 2;
+  o.episodes = 50;
+  const EvalReport r = evaluate([] { return std::make_unique<ScriptedController>(); }, o, model());
+  std::printf("scripted with obstacle (combined): success %.1f, collision %.1f, failure %.1f\n",
+              r.success.mean, r.collision.mean, r.failure.mean);
+  EXPECT_NEAR(r.success.mean + r.collision.mean + r.failure.mean, 100.0, 1e-9);
+  EXPECT_GT(r.collision.mean, 20.0);  // ignoring a fast obstacle that crosses the target must hurt
+}
+
+TEST(Evaluator, IdenticalForAnyThreadCount) {
+  EvalOptions o;
+  o.seeds = 2;
+  o.episodes = 12;
+  o.threads = 1;
+  auto factory = [] { return std::make_unique<ScriptedController>(); };
+  const EvalReport a = evaluate(factory, o, model());
+  o.threads = 3;
+  const EvalReport b = evaluate(factory, o, model());
+  ASSERT_EQ(a.episodes.size(), b.episodes.size());
+  for (size_t i = 0; i < a.episodes.size(); ++i) {
+    EXPECT_EQ(a.episodes[i].outcome, b.episodes[i].outcome);
+    EXPECT_EQ(a.episodes[i].steps, b.episodes[i].steps);
+    EXPECT_EQ(a.episodes[i].min_clearance, b.episodes[i].min_clearance);
+    EXPECT_EQ(a.episodes[i].episode_return, b.episodes[i].episode_return);
+  }
+}
+
+TEST(Evaluator, RejectsBadOptions) {
+  EvalOptions o;
+  o.seeds = 0;
+  auto factory = [] { return std::make_unique<ZeroController>(); };
+  EXPECT_THROW(evaluate(factory, o, model()), std::invalid_argument);
+  o.seeds = 1;
+  o.episodes = -1;
+  EXPECT_THROW(evaluate(factory, o, model()), std::invalid_argument);
+}
+
+TEST(Observation, PaperLayoutMatchesMujocoGeometry) {
+  const mjModel* m = model()->model();
+  mjData* d = mj_makeData(m);
+  std::mt19937_64 gen(5);
+  auto u = [&](double lo, double hi) {
+    return lo + (hi - lo) * (static_cast<double>(gen() >> 11) * 0x1.0p-53);
+  };
+  double worst = 0;
+  for (int n = 0; n < 500; ++n) {
+    RawInputs in;
+    for (int j = 0; j < 6; ++j) {
+      in.q[j] = static_cast<float>(u(-ur5e::kPi, ur5e::kPi));
+      d->qpos[model()->joint_qpos(j)] = in.q[j];
+    }
+    for (int a = 0; a < 3; ++a) {
+      in.target[a] = static_cast<float>(u(-0.5, 0.8));
+      in.obstacle_centre[a] = static_cast<float>(u(-0.5, 0.8));
+    }
+    in.obstacle_radius = static_cast<float>(u(0.04, 0.08));
+    mj_kinematics(m, d);
+    ObsState state;
+    obs_state_reset(&state);
+    float obs[kPaperObsDim];
+    FkResult<float> fk;
+    build_observation(ObsLayout::kPaper, in, &state, obs, &fk);
+    for (int j = 0; j < 6; ++j) EXPECT_EQ(obs[j], in.q[j]);
+    const mjtNum* ee = d->site_xpos + 3 * model()->flange_site();
+    for (int a = 0; a < 3; ++a)
+      worst = std::fmax(worst, std::fabs(obs[6 + a] - (in.target[a] - ee[a])));
+    for (int k = 0; k < 10; ++k) {
+      const mjtNum* p = d->site_xpos + 3 * model()->reference_site(k);
+      const double dist =
+          std::sqrt((p[0] - in.obstacle_centre[0]) * (p[0] - in.obstacle_centre[0]) +
+                    (p[1] - in.obstacle_centre[1]) * (p[1] - in.obstacle_centre[1]) +
+                    (p[2] - in.obstacle_centre[2]) * (p[2] - in.obstacle_centre[2])) -
+          in.obstacle_radius;
+      worst = std::fmax(worst, std::fabs(obs[9 + k] - dist));
+    }
+    EXPECT_EQ(obs[19], in.obstacle_radius);
+  }
+  mj_deleteData(d);
+  EXPECT_LT(worst, 1e-5);  // float kinematics vs MuJoCo's double
+}
+
+TEST(Observation, RichLayoutVelocityAndPreviousAction) {
+  ObsState state;
+  obs_state_reset(&state);
+  RawInputs in = {};
+  for (int j = 0; j < 6; ++j) in.q[j] = static_cast<float>(spec::kStartPose[j]);
+  in.obstacle_radius = 0.05f;
+  const float v[3] = {1.5f, -0.5f, 0.25f};
+  float obs[kRichObsDim];
+  FkResult<float> fk;
+  const float action[6] = {0.1f, -0.2f, 0.3f, -0.4f, 0.5f, -0.6f};
+  for (int step = 0; step < 20; ++step) {
+    for (int a = 0; a < 3; ++a)
+      in.obstacle_centre[a] = 0.3f + v[a] * (0.01f * static_cast<float>(step));
+    build_observation(ObsLayout::kRich, in, &state, obs, &fk);
+    obs_state_record_action(&state, action);
+  }
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(obs[kPaperObsDim + 3 + a], v[a], 1e-3);
+  for (int a = 0; a < 3; ++a)
+    EXPECT_EQ(obs[kPaperObsDim + a], in.obstacle_centre[a] - fk.frame[6].p.x * (a == 0) -
+                                         fk.frame[6].p.y * (a == 1) - fk.frame[6].p.z * (a == 2));
+  for (int j = 0; j < 6; ++j) EXPECT_EQ(obs[kPaperObsDim + 6 + j], action[j]);
+}
+
+TEST(VecEnv, DeterministicForAnyThreadCount) {
+  auto run = [](int threads) {
+    ThreadPool pool(threads);
+    VecEnvOptions o;
+    o.num_envs = 4;
+    o.seed = 7;
+    o.layout = ObsLayout::kRich;
+    VecEnv env(model(), o, &pool);
+    std::vector<float> trace;
+    std::vector<float> actions(4 * 6);
+    for (int t = 0; t < 300; ++t) {
+      for (size_t k = 0; k < actions.size(); ++k) actions[k] = std::sin(0.05f * t + k);
+      env.step(actions.data());
+      trace.insert(trace.end(), env.observations(), env.observations() + 4 * env.obs_dim());
+      trace.insert(trace.end(), env.rewards(), env.rewards() + 4);
+    }
+    return trace;
+  };
+  const std::vector<float> a = run(1), b = run(2);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0);
+}
+
+}  // namespace

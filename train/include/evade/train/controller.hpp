@@ -1,0 +1,29 @@
+// Controller: what every controller the evaluator can run implements (scripted, zero, policy,
+// APF, policy under the supervisor). Raw, noisy inputs in; joint velocity command out.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "evade/runtime/observation.hpp"
+
+namespace evade {
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  // Start of an episode: forget all internal state.
+  virtual void reset() = 0;
+  // One 100 Hz cycle. qdot_cmd [rad/s]; the environment limits it to +-pi.
+  virtual void step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoints]) = 0;
+};
+
+// Makes one fresh controller per episode worker (controllers are not shared across threads).
+using ControllerFactory = std::function<std::unique_ptr<Controller>()>;
+
+// Parses "KIND[:ARG]" (e.g. "scripted", "zero") into a factory; throws std::invalid_argument
+// naming the kind or argument on bad input.
+ControllerFactory make_controller_factory(const std::string& spec);
+
+}  // namespace evade
