@@ -283,6 +283,13 @@ TEST(PolicyModel, RefusesShapesThatDisagree) {
         v->values.resize(19);
       },
       {"tensor 'obs_rms.var'", "expected [20]"});
+  expect_refused(
+      [](SafetensorsFile& f) {
+        Tensor* b = find_tensor(f, "mu.bias");
+        b->shape = {6, 0};
+        b->values.clear();
+      },
+      {"tensor 'mu.bias'", "[6, 0]", "expected [6]"});
   expect_refused([](SafetensorsFile& f) { find_tensor(f, "mu.bias")->values.push_back(0); },
                  {"tensor 'mu.bias'", "does not match its 7 values"});
   expect_refused([](SafetensorsFile& f) { f.metadata[key::kActDim] = "7"; },

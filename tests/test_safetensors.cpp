@@ -3,6 +3,7 @@
 #include <dirent.h>
 #include <gtest/gtest.h>
 #include <stdlib.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -391,6 +392,9 @@ TEST(Safetensors, RefusesAmbiguousOrIncompleteEntries) {
                  {"tensor ''", "empty"});
   expect_refused(make_file("{\"a\":" + std::string(50, '[') + std::string(50, ']') + "}", {}),
                  {"header", "nested deeper"});
+  std::string many = "{\"a\":[0";
+  for (int i = 0; i < 1'000'000; ++i) many += ",0";
+  expect_refused(make_file(many + "]}", {}), {"header", "more than 1000000 values"});
 }
 
 TEST(Safetensors, MessagesDoNotEchoRawBytes) {
@@ -451,6 +455,10 @@ TEST(Safetensors, ReadRefusesWhatIsNotAFile) {
   } catch (const ModelFileError& error) {
     EXPECT_NE(std::string(error.what()).find("not a regular file"), std::string::npos);
   }
+  // A FIFO is refused at once rather than waited on.
+  const std::string fifo = dir.path() + "/fifo.safetensors";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_THROW(evade::read_safetensors(fifo), ModelFileError);
 }
 
 }  // namespace

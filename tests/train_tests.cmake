@@ -5,3 +5,9 @@ add_dependencies(test_sim evade)
 evade_add_test(test_env
   SOURCES test_env.cpp
   LIBS evade::train)
+evade_add_test(test_sac
+  SOURCES test_sac.cpp
+  LIBS evade::train)
+evade_add_test(test_sac_training
+  SOURCES test_sac_training.cpp
+  LIBS evade::train)

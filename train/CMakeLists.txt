@@ -17,10 +17,18 @@ add_library(evade_train STATIC
   src/scripted_controller.cpp
   src/controller_factory.cpp
   src/vec_env.cpp
+  src/sac/train_config.cpp
+  src/sac/sac_checkpoint.cpp
+  src/sac/trainer.cpp
 )
 add_library(evade::train ALIAS evade_train)
 target_include_directories(evade_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(evade_train PUBLIC evade::runtime mujoco::mujoco Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(evade_train PUBLIC evade::runtime evade::model_file mujoco::mujoco Eigen3::Eigen
+                                          nlohmann_json::nlohmann_json)
+# The exported model records the commit it was trained from.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE EVADE_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+set_source_files_properties(src/sac/trainer.cpp PROPERTIES COMPILE_DEFINITIONS EVADE_GIT_COMMIT="${EVADE_GIT_COMMIT}")
 evade_warnings(evade_train)
 
 add_executable(evade
@@ -30,6 +38,7 @@ add_executable(evade
   cli/parse.cpp
   cli/cmd_eval.cpp
   cli/output_file.cpp
+  cli/cmd_train.cpp
 )
 target_include_directories(evade PRIVATE cli)
 target_link_libraries(evade PRIVATE evade::train CLI11::CLI11)

@@ -81,12 +81,12 @@ void run_info(const std::string& path) {
                                             : (model.content_hash + " (verified)").c_str());
   std::printf("metadata          %zu keys\n", file.metadata.size());
   for (const auto& [key, value] : file.metadata)
-    std::printf("  %-16s %s\n", evade::quote_for_message(key).c_str(),
+    std::printf("  %-19s %s\n", evade::quote_for_message(key).c_str(),
                 evade::quote_for_message(value, 4096).c_str());
   std::printf("tensors           %zu\n", file.tensors.size());
   for (const evade::Tensor& tensor : file.tensors)
-    std::printf("  %-20s %-4s %s\n", tensor.name.c_str(), tensor.stored_dtype.c_str(),
-                shape_text(tensor.shape).c_str());
+    std::printf("  %-22s %-4s %s\n", evade::quote_for_message(tensor.name).c_str(),
+                tensor.stored_dtype.c_str(), shape_text(tensor.shape).c_str());
 }
 
 }  // namespace

@@ -15,5 +15,6 @@ struct CliError : std::runtime_error {
 void register_fk(CLI::App& app);
 void register_mjcf(CLI::App& app);
 void register_eval(CLI::App& app);
+void register_train(CLI::App& app);
 
 }  // namespace evade::cli

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   evade::cli::register_fk(app);
   evade::cli::register_mjcf(app);
   evade::cli::register_eval(app);
+  evade::cli::register_train(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -146,4 +146,37 @@ StepResult ReachEnv::step_action(const double action[ur5e::kNumJoints]) {
   return {reward, outcome};
 }
 
+void ReachEnv::save(BinaryWriter* w) const {
+  w->put(episode_);
+  w->put(perturbation_);
+  w->put(obstacle_obs_rng_);
+  w->put(joint_obs_rng_);
+  w->put(action_rng_);
+  w->put(inputs_);
+  w->put(obstacle_);
+  w->put(ee_);
+  w->put(steps_);
+  w->put(outcome_);
+  w->put(return_);
+  w->put(min_clearance_);
+  sim_.save(w);
+}
+
+void ReachEnv::load(BinaryReader* r) {
+  r->get_into(&episode_);
+  r->get_into(&perturbation_);
+  r->get_into(&obstacle_obs_rng_);
+  r->get_into(&joint_obs_rng_);
+  r->get_into(&action_rng_);
+  r->get_into(&inputs_);
+  r->get_array_fixed(obstacle_, 3);
+  r->get_array_fixed(ee_, 3);
+  steps_ = r->get<int>();
+  outcome_ = r->get<Outcome>();
+  return_ = r->get<double>();
+  min_clearance_ = r->get<double>();
+  trajectory_.clear();
+  sim_.load(r);
+}
+
 }  // namespace evade

@@ -65,3 +65,38 @@ void SimState::joint_velocities(double qdot[ur5e::kNumJoints]) const {
 }
 
 }  // namespace evade
+
+namespace evade {
+
+void SimState::save(BinaryWriter* w) const {
+  const mjModel* m = model();
+  const mjData* d = data_.get();
+  w->put(d->time);
+  w->put_array(d->qpos, m->nq);
+  w->put_array(d->qvel, m->nv);
+  w->put_array(d->qacc_warmstart, m->nv);
+  w->put_array(d->qfrc_applied, m->nv);
+  w->put_array(d->ctrl, m->nu);
+  w->put_array(d->act, m->na);
+  w->put_array(d->mocap_pos, 3 * m->nmocap);
+  w->put_array(d->mocap_quat, 4 * m->nmocap);
+  w->put_array(cmd_, ur5e::kNumJoints);
+}
+
+void SimState::load(BinaryReader* r) {
+  const mjModel* m = model();
+  mjData* d = data_.get();
+  d->time = r->get<mjtNum>();
+  r->get_array(d->qpos, m->nq);
+  r->get_array(d->qvel, m->nv);
+  r->get_array(d->qacc_warmstart, m->nv);
+  r->get_array(d->qfrc_applied, m->nv);
+  r->get_array(d->ctrl, m->nu);
+  r->get_array(d->act, m->na);
+  r->get_array(d->mocap_pos, 3 * m->nmocap);
+  r->get_array(d->mocap_quat, 4 * m->nmocap);
+  r->get_array(cmd_, ur5e::kNumJoints);
+  mj_forward(m, d);
+}
+
+}  // namespace evade

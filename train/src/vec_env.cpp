@@ -62,4 +62,22 @@ void VecEnv::step(const float* actions) {
   total_steps_ += size();
 }
 
+void VecEnv::save(BinaryWriter* w) const {
+  w->put(options_.num_envs);
+  for (int i = 0; i < size(); ++i) envs_[i]->save(w);
+  w->put_vector(obs_state_);
+  w->put_vector(episode_counter_);
+  w->put_vector(obs_);
+  w->put(total_steps_);
+}
+
+void VecEnv::load(BinaryReader* r) {
+  if (r->get<int>() != options_.num_envs) throw std::runtime_error("checkpoint: number of environments differs");
+  for (int i = 0; i < size(); ++i) envs_[i]->load(r);
+  r->get_array(obs_state_.data(), obs_state_.size());
+  r->get_array(episode_counter_.data(), episode_counter_.size());
+  r->get_array(obs_.data(), obs_.size());
+  total_steps_ = r->get<long>();
+}
+
 }  // namespace evade

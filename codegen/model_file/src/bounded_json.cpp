@@ -19,12 +19,16 @@ std::string printable(const std::string& text) {
 }  // namespace
 
 nlohmann::json parse_bounded_json(const char* begin, const char* end, int max_depth,
-                                  const std::string& source, const std::string& field,
-                                  uint64_t base_offset) {
+                                  uint64_t max_values, const std::string& source,
+                                  const std::string& field, uint64_t base_offset) {
   using nlohmann::json;
   // One set of keys per open object; arrays need none.
   std::vector<std::set<std::string>> open_objects;
+  uint64_t values = 0;
   const json::parser_callback_t check = [&](int depth, json::parse_event_t event, json& parsed) {
+    if (++values > max_values)
+      throw ModelFileError(source, field,
+                           "JSON has more than " + std::to_string(max_values) + " values");
     switch (event) {
       case json::parse_event_t::object_start:
       case json::parse_event_t::array_start:

@@ -47,7 +47,8 @@ std::string directory_of(const std::string& path) {
 }  // namespace
 
 std::vector<uint8_t> read_file_bytes(const std::string& path, uint64_t max_bytes) {
-  FileDescriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  // O_NONBLOCK: opening a FIFO must not hang; it is refused as not a regular file below.
+  FileDescriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK));
   if (fd.get() < 0) throw ModelFileError(path, "", "cannot open for reading: " + errno_text());
   struct stat info;
   if (::fstat(fd.get(), &info) != 0) throw ModelFileError(path, "", "cannot stat: " + errno_text());

@@ -104,15 +104,7 @@ class PolicyReader {
 
   // Files from parse_safetensors are consistent; one assembled in memory might not be.
   void check_shape_matches_values(const Tensor& tensor) const {
-    uint64_t count = 1;
-    for (const int64_t dim : tensor.shape) {
-      if (dim < 0 || (dim > 0 && count > tensor.values.size() / static_cast<uint64_t>(dim))) {
-        count = tensor.values.size() + 1;  // negative, or more elements than values
-        break;
-      }
-      count *= static_cast<uint64_t>(dim);
-    }
-    if (count != tensor.values.size())
+    if (!shape_holds(tensor.shape, tensor.values.size()))
       fail(tensor_field(tensor.name), "shape " + shape_text(tensor.shape) + " does not match its " +
                                           std::to_string(tensor.values.size()) + " values");
   }
@@ -336,7 +328,8 @@ class PolicyReader {
     if (!model->training_config_json.empty()) {
       const char* text = model->training_config_json.data();
       parse_bounded_json(text, text + model->training_config_json.size(), kMaxTrainingConfigDepth,
-                         source_, metadata_field(policy_key::kTrainingConfig) + " (JSON text)", 0);
+                         kMaxHeaderJsonValues, source_,
+                         metadata_field(policy_key::kTrainingConfig) + " (JSON text)", 0);
     }
     model->git_commit = read_string_key(policy_key::kGitCommit, "");
   }

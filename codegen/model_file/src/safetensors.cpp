@@ -42,7 +42,7 @@ class SafetensorsParser {
     const json header = parse_bounded_json(
         reinterpret_cast<const char*>(data_ + kHeaderLengthBytes),
         reinterpret_cast<const char*>(data_ + kHeaderLengthBytes + header_length_),
-        kMaxHeaderJsonDepth, source_, "header", kHeaderLengthBytes);
+        kMaxHeaderJsonDepth, kMaxHeaderJsonValues, source_, "header", kHeaderLengthBytes);
     if (!header.is_object()) fail("header", "must be a JSON object", kHeaderLengthBytes);
 
     SafetensorsFile file;
@@ -266,7 +266,8 @@ std::string json_string(const std::string& text, const std::string& field) {
   }
 }
 
-// True if shape has no negative dimension and exactly count elements.
+}  // namespace
+
 bool shape_holds(const std::vector<int64_t>& shape, uint64_t count) {
   bool has_zero = false;
   for (const int64_t dim : shape) {
@@ -282,6 +283,8 @@ bool shape_holds(const std::vector<int64_t>& shape, uint64_t count) {
   }
   return product == count;
 }
+
+namespace {
 
 // The tensors in file order (by name), after checking they can be written.
 std::vector<const Tensor*> checked_in_file_order(const std::vector<Tensor>& tensors) {

@@ -90,6 +90,10 @@ class ReachEnv {
   const std::vector<StepRecord>& trajectory() const { return trajectory_; }
   const SimState& sim() const { return sim_; }
 
+  // Exact episode state for checkpoints (not the recorded trajectory).
+  void save(BinaryWriter* w) const;
+  void load(BinaryReader* r);
+
  private:
   void update_obstacle();
   void observe();

@@ -9,6 +9,7 @@
 
 #include <memory>
 
+#include "evade/train/binary_io.hpp"
 #include "evade/train/sim_model.hpp"
 
 namespace evade {
@@ -29,6 +30,10 @@ class SimState {
   // The rate-limited command currently sent to the servos.
   const double* command() const { return cmd_; }
   double time() const { return data_->time; }
+
+  // Exact simulation state for checkpoints (everything the next step depends on).
+  void save(BinaryWriter* w) const;
+  void load(BinaryReader* r);
 
   const mjModel* model() const { return model_->model(); }
   const SimModel& sim_model() const { return *model_; }

@@ -51,6 +51,10 @@ class VecEnv {
   const ReachEnv& env(int i) const { return *envs_[i]; }
   long total_steps() const { return total_steps_; }
 
+  // Exact state of every environment for checkpoints.
+  void save(BinaryWriter* w) const;
+  void load(BinaryReader* r);
+
  private:
   void reset_env(int i);
   void observe(int i, float* out);

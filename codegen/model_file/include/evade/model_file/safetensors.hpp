@@ -14,8 +14,9 @@
 // are refused with a message naming the tensor and dtype. Every problem is a ModelFileError; no
 // input makes the reader crash or read out of bounds.
 //
-// Writing is deterministic and matches the official writer byte for byte: compact JSON with
-// "__metadata__" first (its keys sorted), then the tensors sorted by name with keys in the order
+// Writing is deterministic and matches the official writer byte for byte (for float32 tensors;
+// the official writer leaves the order of metadata keys unspecified, ours sorts them): compact
+// JSON with "__metadata__" first, then the tensors sorted by name with keys in the order
 // dtype, shape, data_offsets; header padded with spaces to a multiple of 8 bytes so the data
 // region starts 8-byte aligned; the tensors' float32 data packed in the same name order.
 #pragma once
@@ -35,7 +36,8 @@ constexpr uint64_t kMaxSafetensorsHeaderBytes = 100'000'000;  // the official re
 constexpr uint64_t kMaxModelFileBytes = uint64_t{1} << 30;    // read_safetensors refuses larger
 constexpr size_t kMaxSafetensorsTensors = 10'000;
 constexpr size_t kMaxTensorRank = 8;
-constexpr int kMaxHeaderJsonDepth = 8;  // a valid header nests 3 deep
+constexpr int kMaxHeaderJsonDepth = 8;                // a valid header nests 3 deep
+constexpr uint64_t kMaxHeaderJsonValues = 1'000'000;  // about 10 per tensor or metadata entry
 
 struct Tensor {
   std::string name;
@@ -68,6 +70,9 @@ std::vector<uint8_t> serialize_tensor_data(const std::vector<Tensor>& tensors);
 // Serializes, writes a temporary file in path's directory, fsyncs it, renames it over path and
 // fsyncs the directory: readers see the old file or the complete new one, never a partial file.
 void write_safetensors_atomic(const std::string& path, const SafetensorsFile& file);
+
+// True if shape has no negative dimension and exactly count elements (no overflow on any shape).
+bool shape_holds(const std::vector<int64_t>& shape, uint64_t count);
 
 // Bytes per element of a safetensors dtype name ("F32" -> 4), 0 if the name is unknown.
 size_t safetensors_dtype_size(const std::string& dtype);

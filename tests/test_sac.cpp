@@ -1,0 +1,309 @@
+// SAC building blocks against independent computations (double precision): MLP gradients vs
+// central differences, Adam vs the formula, the tanh-Gaussian log-prob, and one full SAC update
+// whose gradients are checked against finite differences of losses written out in this test.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "evade/train/sac/adam.hpp"
+#include "evade/train/sac/mlp.hpp"
+#include "evade/train/sac/sac_agent.hpp"
+
+namespace {
+
+using namespace evade;
+using namespace evade::sac;
+using MatD = Mat<double>;
+using VecD = Vec<double>;
+
+MatD random_matrix(int r, int c, Rng& rng, double scale = 1.0) {
+  MatD m(r, c);
+  for (Eigen::Index k = 0; k < m.size(); ++k) m.data()[k] = scale * rng.normal();
+  return m;
+}
+
+// Visits every parameter of the network (weights, then biases, layer by layer).
+void for_each_param(Mlp<double>& net, const std::function<void(double&, double grad)>& fn) {
+  for (Linear<double>& l : net.layers) {
+    for (Eigen::Index k = 0; k < l.W.size(); ++k) fn(l.W.data()[k], l.gW.data()[k]);
+    for (Eigen::Index k = 0; k < l.b.size(); ++k) fn(l.b.data()[k], l.gb.data()[k]);
+  }
+}
+
+TEST(Mlp, BackwardMatchesCentralDifferences) {
+  Rng rng(3);
+  Mlp<double> net({5, 7, 6, 3}, false);
+  net.init_pytorch_default(rng);
+  const MatD X = random_matrix(5, 4, rng);
+  const MatD C = random_matrix(3, 4, rng);  // loss = sum(C .* f(X))
+  auto loss = [&] { return (C.array() * net.forward(X).array()).sum(); };
+  loss();
+  MatD dX;
+  net.backward(C, true, &dX);
+  const double h = 1e-6;
+  double worst = 0;
+  for_each_param(net, [&](double& p, double grad) {
+    const double keep = p;
+    p = keep + h;
+    const double lp = loss();
+    p = keep - h;
+    const double lm = loss();
+    p = keep;
+    worst = std::fmax(worst, std::fabs((lp - lm) / (2 * h) - grad));
+  });
+  EXPECT_LT(worst, 1e-7);
+  MatD Xp = X;
+  for (Eigen::Index k = 0; k < X.size(); ++k) {
+    Xp.data()[k] = X.data()[k] + h;
+    const double lp = (C.array() * net.forward(Xp).array()).sum();
+    Xp.data()[k] = X.data()[k] - h;
+    const double lm = (C.array() * net.forward(Xp).array()).sum();
+    Xp.data()[k] = X.data()[k];
+    EXPECT_NEAR((lp - lm) / (2 * h), dX.data()[k], 1e-7);
+  }
+}
+
+TEST(Adam, TwoStepsMatchTheFormula) {
+  Mlp<double> net({1, 1}, false);
+  net.layers[0].W(0, 0) = 0.5;
+  net.layers[0].b(0) = -0.25;
+  AdamOptions o;
+  o.lr = 0.1;
+  Adam<double> adam(net, o);
+  const double g[2] = {0.3, -0.7};
+  double p = 0.5, m = 0, v = 0;
+  for (int t = 1; t <= 2; ++t) {
+    net.layers[0].gW(0, 0) = g[t - 1];
+    net.layers[0].gb(0) = 0.0;
+    adam.step(&net);
+    m = 0.9 * m + 0.1 * g[t - 1];
+    v = 0.999 * v + 0.001 * g[t - 1] * g[t - 1];
+    const double mhat = m / (1 - std::pow(0.9, t)), vhat = v / (1 - std::pow(0.999, t));
+    p -= 0.1 * mhat / (std::sqrt(vhat) + 1e-8);
+    EXPECT_NEAR(net.layers[0].W(0, 0), p, 1e-14);
+  }
+  EXPECT_DOUBLE_EQ(net.layers[0].b(0), -0.25);  // zero gradient: no move
+}
+
+TEST(SacActor, LogProbMatchesChangeOfVariables) {
+  Rng rng(11);
+  SacOptions o;
+  o.obs_dim = 4;
+  o.act_dim = 3;
+  o.hidden = {8};
+  SacAgent<double> agent(o, rng);
+  const MatD obs = random_matrix(4, 6, rng);
+  const MatD eps = random_matrix(3, 6, rng);
+  ActorPass<double> p;
+  agent.actor_forward(obs, eps, &p);
+  const double kPi = 3.14159265358979323846;
+  for (int k = 0; k < 6; ++k) {
+    double direct = 0;
+    for (int j = 0; j < 3; ++j) {
+      const double mu = p.head(j, k), ls = std::clamp(p.head(3 + j, k), -20.0, 2.0), sd = std::exp(ls);
+      const double u = mu + sd * eps(j, k);
+      EXPECT_NEAR(p.action(j, k), std::tanh(u), 1e-15);
+      // log N(u; mu, sd) - log(1 - tanh(u)^2 + 1e-6)
+      direct += -0.5 * ((u - mu) / sd) * ((u - mu) / sd) - std::log(sd) - 0.5 * std::log(2 * kPi) -
+                std::log(1 - std::tanh(u) * std::tanh(u) + 1e-6);
+    }
+    EXPECT_NEAR(p.log_prob[k], direct, 1e-12);
+  }
+}
+
+// Independent forward of a ReLU MLP with a scalar loop (no Eigen products).
+double mlp_scalar(const Mlp<double>& net, const std::vector<double>& x, std::vector<double>* out_vec = nullptr) {
+  std::vector<double> a = x;
+  for (size_t i = 0; i < net.layers.size(); ++i) {
+    const Linear<double>& l = net.layers[i];
+    std::vector<double> z(l.W.rows());
+    for (int r = 0; r < l.W.rows(); ++r) {
+      double s = l.b[r];
+      for (int c = 0; c < l.W.cols(); ++c) s += l.W(r, c) * a[c];
+      z[r] = s;
+    }
+    if (i + 1 < net.layers.size()) {
+      for (double& v : z) v = std::fmax(v, 0.0);
+    }
+    a = z;
+  }
+  if (out_vec) *out_vec = a;
+  return a[0];
+}
+
+struct Sample {
+  std::vector<double> obs, act, next_obs, eps_pi, eps_next;
+  double reward, done;
+};
+
+// Squashed Gaussian written out for one sample: returns action and log-prob.
+void actor_scalar(const SacAgent<double>& ag, const std::vector<double>& obs, const std::vector<double>& eps,
+                  std::vector<double>* action, double* logp) {
+  // The latent layers all end in ReLU (mlp_scalar leaves the last layer linear, so loop here).
+  std::vector<double> a = obs;
+  for (const Linear<double>& l : ag.actor_latent.layers) {
+    std::vector<double> z(l.W.rows());
+    for (int r = 0; r < l.W.rows(); ++r) {
+      double s = l.b[r];
+      for (int c = 0; c < l.W.cols(); ++c) s += l.W(r, c) * a[c];
+      z[r] = std::fmax(s, 0.0);
+    }
+    a = z;
+  }
+  std::vector<double> head;
+  mlp_scalar(ag.actor_head, a, &head);
+  const int A = ag.options.act_dim;
+  action->resize(A);
+  *logp = 0;
+  for (int j = 0; j < A; ++j) {
+    const double ls = std::clamp(head[A + j], -20.0, 2.0);
+    const double u = head[j] + std::exp(ls) * eps[j];
+    (*action)[j] = std::tanh(u);
+    *logp += -0.5 * eps[j] * eps[j] - ls - 0.5 * std::log(2 * 3.14159265358979323846) -
+             std::log(1 - std::tanh(u) * std::tanh(u) + 1e-6);
+  }
+}
+
+std::vector<double> cat(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> r = a;
+  r.insert(r.end(), b.begin(), b.end());
+  return r;
+}
+
+TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
+  Rng rng(21);
+  SacOptions o;
+  o.obs_dim = 3;
+  o.act_dim = 2;
+  o.hidden = {6, 5};
+  o.target_entropy = -2;
+  o.init_log_alpha = std::log(0.3);
+  SacAgent<double> agent(o, rng);
+  // Make the targets differ from the critics, as after some training.
+  for_each_param(agent.q1_target, [&](double& p, double) { p += 0.05 * rng.normal(); });
+  for_each_param(agent.q2_target, [&](double& p, double) { p += 0.05 * rng.normal(); });
+  const SacAgent<double> before = agent;
+
+  const int B = 5;
+  std::vector<Sample> samples(B);
+  SacBatch<double> batch;
+  batch.obs.resize(3, B);
+  batch.act.resize(2, B);
+  batch.next_obs.resize(3, B);
+  batch.reward.resize(B);
+  batch.done.resize(B);
+  MatD eps_pi(2, B), eps_next(2, B);
+  for (int k = 0; k < B; ++k) {
+    Sample& s = samples[k];
+    for (int i = 0; i < 3; ++i) {
+      s.obs.push_back(rng.normal());
+      s.next_obs.push_back(rng.normal());
+      batch.obs(i, k) = s.obs[i];
+      batch.next_obs(i, k) = s.next_obs[i];
+    }
+    for (int j = 0; j < 2; ++j) {
+      s.act.push_back(rng.uniform(-1, 1));
+      s.eps_pi.push_back(rng.normal());
+      s.eps_next.push_back(rng.normal());
+      batch.act(j, k) = s.act[j];
+      eps_pi(j, k) = s.eps_pi[j];
+      eps_next(j, k) = s.eps_next[j];
+    }
+    s.reward = rng.normal();
+    s.done = k == 2 ? 1.0 : 0.0;
+    batch.reward[k] = s.reward;
+    batch.done[k] = s.done;
+  }
+  const SacLosses losses = agent.update(batch, eps_pi, eps_next);
+
+  const double alpha = 0.3;
+  // Critic loss as a function of the critic parameters (targets, alpha and actor fixed).
+  auto critic_loss = [&](const Mlp<double>& c1, const Mlp<double>& c2) {
+    double l1 = 0, l2 = 0;
+    for (const Sample& s : samples) {
+      std::vector<double> na;
+      double nlogp;
+      actor_scalar(before, s.next_obs, s.eps_next, &na, &nlogp);
+      const double tq = std::fmin(mlp_scalar(before.q1_target, cat(s.next_obs, na)),
+                                  mlp_scalar(before.q2_target, cat(s.next_obs, na)));
+      const double y = s.reward + (1 - s.done) * 0.99 * (tq - alpha * nlogp);
+      const double e1 = mlp_scalar(c1, cat(s.obs, s.act)) - y, e2 = mlp_scalar(c2, cat(s.obs, s.act)) - y;
+      l1 += e1 * e1;
+      l2 += e2 * e2;
+    }
+    return 0.5 * (l1 / B + l2 / B);
+  };
+  EXPECT_NEAR(losses.critic, critic_loss(before.q1, before.q2), 1e-12);
+
+  const double h = 1e-6;
+  Mlp<double> c1 = before.q1, c2 = before.q2;
+  double worst = 0;
+  // Compare q1's stored gradient (parameter by parameter, same visiting order).
+  std::vector<double> numeric, analytic;
+  for_each_param(c1, [&](double& p, double) {
+    const double keep = p;
+    p = keep + h;
+    const double lp = critic_loss(c1, c2);
+    p = keep - h;
+    const double lm = critic_loss(c1, c2);
+    p = keep;
+    numeric.push_back((lp - lm) / (2 * h));
+  });
+  for_each_param(agent.q1, [&](double&, double g) { analytic.push_back(g); });
+  ASSERT_EQ(numeric.size(), analytic.size());
+  for (size_t i = 0; i < numeric.size(); ++i) worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
+  EXPECT_LT(worst, 1e-7) << "critic gradient";
+
+  // Actor loss with the *updated* critics and the pre-update alpha.
+  auto actor_loss = [&](const SacAgent<double>& a) {
+    double l = 0;
+    for (const Sample& s : samples) {
+      std::vector<double> act;
+      double logp;
+      actor_scalar(a, s.obs, s.eps_pi, &act, &logp);
+      const double q = std::fmin(mlp_scalar(agent.q1, cat(s.obs, act)), mlp_scalar(agent.q2, cat(s.obs, act)));
+      l += alpha * logp - q;
+    }
+    return l / B;
+  };
+  SacAgent<double> probe = before;
+  EXPECT_NEAR(losses.actor, actor_loss(probe), 1e-12);
+  worst = 0;
+  for (int net = 0; net < 2; ++net) {
+    Mlp<double>& m = net == 0 ? probe.actor_latent : probe.actor_head;
+    const Mlp<double>& updated_grads = net == 0 ? agent.actor_latent : agent.actor_head;
+    numeric.clear();
+    analytic.clear();
+    for_each_param(m, [&](double& p, double) {
+      const double keep = p;
+      p = keep + h;
+      const double lp = actor_loss(probe);
+      p = keep - h;
+      const double lm = actor_loss(probe);
+      p = keep;
+      numeric.push_back((lp - lm) / (2 * h));
+    });
+    Mlp<double> g = updated_grads;
+    for_each_param(g, [&](double&, double gr) { analytic.push_back(gr); });
+    for (size_t i = 0; i < numeric.size(); ++i) worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
+  }
+  EXPECT_LT(worst, 1e-6) << "actor gradient";
+
+  // Entropy coefficient: first Adam step moves log_alpha by lr against the gradient's sign.
+  double mean_logp = 0;
+  for (const Sample& s : samples) {
+    std::vector<double> act;
+    double logp;
+    actor_scalar(before, s.obs, s.eps_pi, &act, &logp);
+    mean_logp += logp / B;
+  }
+  const double g_alpha = -(mean_logp + o.target_entropy);
+  EXPECT_NEAR(agent.log_alpha, std::log(0.3) - 3e-4 * g_alpha / (std::fabs(g_alpha) + 1e-8), 1e-12);
+
+  // Polyak: target = tau * new + (1 - tau) * old target.
+  const double w_new = agent.q1.layers[0].W(0, 0), w_old = before.q1_target.layers[0].W(0, 0);
+  EXPECT_NEAR(agent.q1_target.layers[0].W(0, 0), 0.005 * w_new + 0.995 * w_old, 1e-15);
+}
+
+}  // namespace

@@ -1,0 +1,220 @@
+// SAC end to end: it learns a small control task, a killed-and-resumed run ends in exactly the
+// state of an uninterrupted one, and the config reader refuses bad files.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "evade/model_file/policy_model.hpp"
+#include "evade/train/sac/replay_buffer.hpp"
+#include "evade/train/sac/sac_agent.hpp"
+#include "evade/train/sac/trainer.hpp"
+
+namespace {
+
+using namespace evade;
+using namespace evade::sac;
+
+// Point mass in the plane: x' = x + 0.1 a, reward -|x'|, 50-step episodes from x ~ U(-1, 1)^2.
+// A uniform random policy scores about -40 per episode, the optimum about -2.5.
+TEST(SacLearning, SolvesPointMassReaching) {
+  SacOptions o;
+  o.obs_dim = 2;
+  o.act_dim = 2;
+  o.hidden = {64, 64};
+  o.target_entropy = -2;
+  Rng init(1);
+  SacAgent<float> agent(o, init);
+  ReplayBuffer buffer(100000, 2, 2);
+  Rng rng(2);
+  float x[2];
+  auto reset = [&] {
+    x[0] = static_cast<float>(rng.uniform(-1, 1));
+    x[1] = static_cast<float>(rng.uniform(-1, 1));
+  };
+  reset();
+  int t = 0;
+  double ret = 0, window = 0;
+  int episodes = 0;
+  double last_window_mean = -1e9;
+  SacBatch<float> batch;
+  Mat<float> e1(2, 64), e2(2, 64);
+  const int kSteps = 20000;
+  for (int step = 0; step < kSteps; ++step) {
+    Mat<float> obs(2, 1), a(2, 1);
+    obs << x[0], x[1];
+    if (step < 1000) {
+      a << static_cast<float>(rng.uniform(-1, 1)), static_cast<float>(rng.uniform(-1, 1));
+    } else {
+      Mat<float> n(2, 1);
+      n << static_cast<float>(rng.normal()), static_cast<float>(rng.normal());
+      ActorPass<float> p;
+      agent.actor_forward(obs, n, &p);
+      a = p.action;
+    }
+    const float nx[2] = {x[0] + 0.1f * a(0), x[1] + 0.1f * a(1)};
+    const float r = -std::sqrt(nx[0] * nx[0] + nx[1] * nx[1]);
+    buffer.add(x, a.data(), r, nx, false);
+    x[0] = nx[0];
+    x[1] = nx[1];
+    ret += r;
+    if (++t == 50) {
+      window += ret;
+      if (++episodes % 40 == 0) {
+        last_window_mean = window / 40;
+        window = 0;
+      }
+      ret = 0;
+      t = 0;
+      reset();
+    }
+    if (step >= 1000) {
+      buffer.sample(64, rng, &batch);
+      for (int k = 0; k < 128; ++k) {
+        e1.data()[k] = static_cast<float>(rng.normal());
+        e2.data()[k] = static_cast<float>(rng.normal());
+      }
+      agent.update(batch, e1, e2);
+    }
+  }
+  std::printf("point mass: mean return of the last 40 episodes %.2f (random policy ~ -40)\n", last_window_mean);
+  EXPECT_GT(last_window_mean, -6.0);
+}
+
+TrainConfig tiny_config() {
+  TrainConfig c;
+  c.name = "tiny";
+  c.seed = 5;
+  c.num_envs = 2;
+  c.total_steps = 2400;
+  c.hidden = {16, 16};
+  c.buffer_size = 5000;
+  c.learning_starts = 400;
+  c.batch_size = 32;
+  c.checkpoint_every = 1000000;
+  c.log_every = 200;
+  c.threads = 2;
+  c.obs_norm = true;
+  return c;
+}
+
+std::vector<float> agent_bits(const SacAgent<float>& a) {
+  std::vector<float> v;
+  for (const Mlp<float>* net : {&a.actor_latent, &a.actor_head, &a.q1, &a.q2, &a.q1_target, &a.q2_target})
+    for (const Linear<float>& l : net->layers) {
+      v.insert(v.end(), l.W.data(), l.W.data() + l.W.size());
+      v.insert(v.end(), l.b.data(), l.b.data() + l.b.size());
+    }
+  return v;
+}
+
+// metrics.csv without its timing columns (wall_time_s, steps_per_s).
+std::string metrics_without_time(const std::string& path) {
+  std::ifstream f(path);
+  std::string line, out;
+  while (std::getline(f, line)) {
+    std::vector<std::string> cols;
+    size_t start = 0;
+    while (true) {
+      const size_t c = line.find(',', start);
+      cols.push_back(line.substr(start, c - start));
+      if (c == std::string::npos) break;
+      start = c + 1;
+    }
+    for (size_t i = 0; i < cols.size(); ++i)
+      if (i != 3 && i != 4) out += cols[i] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+TEST(SacTrainer, KilledAndResumedRunEqualsUninterruptedRun) {
+  const std::string root = testing::TempDir() + "/evade_resume_test";
+  std::filesystem::remove_all(root);
+  auto model = SimModel::load();
+  const TrainConfig c = tiny_config();
+
+  Trainer straight(c, root + "/straight", model);
+  straight.run();
+
+  {
+    Trainer first(c, root + "/resumed", model);
+    first.run([&] { return first.steps() >= 1200; });  // "kill": checkpoint and stop mid-run
+    ASSERT_EQ(first.steps(), 1200);
+  }
+  Trainer second(c, root + "/resumed", model);
+  second.resume();
+  EXPECT_EQ(second.steps(), 1200);
+  second.run();
+
+  EXPECT_EQ(second.steps(), straight.steps());
+  EXPECT_EQ(second.updates(), straight.updates());
+  const std::vector<float> a = agent_bits(straight.agent()), b = agent_bits(second.agent());
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0);
+  EXPECT_EQ(straight.agent().log_alpha, second.agent().log_alpha);
+  EXPECT_EQ(metrics_without_time(root + "/straight/metrics.csv"), metrics_without_time(root + "/resumed/metrics.csv"));
+  // The exported models are the same bits too.
+  const PolicyModel pa = read_policy_model(root + "/straight/policy.safetensors");
+  const PolicyModel pb = read_policy_model(root + "/resumed/policy.safetensors");
+  EXPECT_EQ(pa.weights, pb.weights);
+  EXPECT_EQ(pa.mu_w, pb.mu_w);
+  EXPECT_EQ(pa.obs_mean, pb.obs_mean);
+  EXPECT_TRUE(pa.has_obs_norm);
+}
+
+TEST(SacTrainer, SameSeedSameRun) {
+  const std::string root = testing::TempDir() + "/evade_seed_test";
+  std::filesystem::remove_all(root);
+  auto model = SimModel::load();
+  TrainConfig c = tiny_config();
+  c.total_steps = 1000;
+  Trainer a(c, root + "/a", model), b(c, root + "/b", model);
+  a.run();
+  b.run();
+  EXPECT_EQ(agent_bits(a.agent()), agent_bits(b.agent()));
+  c.seed = 6;
+  Trainer d(c, root + "/d", model);
+  d.run();
+  EXPECT_NE(agent_bits(a.agent()), agent_bits(d.agent()));
+}
+
+TEST(TrainConfig, RefusesBadFilesWithKeyInMessage) {
+  struct Case {
+    const char* json;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"{\"num_envs\": 0}", "'num_envs': must be in"},
+      {"{\"dataset\": \"4d\"}", "'dataset': must be one of"},
+      {"{\"obs_layout\": \"fancy\"}", "'obs_layout'"},
+      {"{\"hidden\": []}", "'hidden'"},
+      {"{\"lr\": \"fast\"}", "'lr': must be a number"},
+      {"{\"batch_size\": 2.5}", "'batch_size': must be an integer"},
+      {"{\"seed\": 1000000000}", "'seed'"},
+      {"{\"reward\": {\"zeta\": 1}}", "'reward.zeta': unknown key"},
+      {"{\"learning_rate\": 1}", "'learning_rate': unknown key"},
+      {"[1, 2]", "top level must be a JSON object"},
+      {"{\"name\": ", "invalid JSON"},
+  };
+  for (const Case& k : cases) {
+    try {
+      parse_train_config(k.json, "cfg.json");
+      ADD_FAILURE() << "accepted " << k.json;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(k.message), std::string::npos) << k.json << " -> " << e.what();
+      EXPECT_NE(std::string(e.what()).find("cfg.json"), std::string::npos);
+    }
+  }
+}
+
+TEST(TrainConfig, ShippedConfigsParse) {
+  for (const char* name : {"smoke.json", "paper.json"}) {
+    const std::string path = std::string(EVADE_SOURCE_DIR) + "/configs/" + name;
+    EXPECT_NO_THROW(load_train_config(path)) << path;
+  }
+}
+
+}  // namespace

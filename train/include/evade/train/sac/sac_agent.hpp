@@ -1,0 +1,217 @@
+// SacAgent: Soft Actor-Critic with Stable-Baselines3's semantics (Haarnoja et al. 2018, SB3 1.x).
+//
+//  * actor: obs -> hidden (ReLU) -> head [mu; log_std] (one fused 2*act layer), log_std clamped
+//    to [-20, 2], action tanh(mu + exp(log_std) * eps), log-prob with the tanh correction
+//    -sum log(1 - tanh(u)^2 + 1e-6);
+//  * twin critics (obs, act) -> hidden (ReLU) -> 1, with Polyak-averaged targets;
+//  * learned log entropy coefficient, target entropy -act_dim;
+//  * update order: entropy step, critic step on min of the target critics, actor step on min of
+//    the (just updated) critics, then Polyak. Unlike SB3, the actor step computes no critic weight
+//    gradients (they are never used), which saves two GEMMs per critic layer.
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include "evade/train/sac/adam.hpp"
+#include "evade/train/sac/mlp.hpp"
+
+namespace evade::sac {
+
+struct SacOptions {
+  int obs_dim = 20;
+  int act_dim = 6;
+  std::vector<int> hidden = {512, 256};
+  double gamma = 0.99;
+  double tau = 0.005;
+  double lr = 3e-4;
+  double target_entropy = -6.0;
+  double init_log_alpha = 0.0;  // SB3 "auto" starts the coefficient at 1
+  double log_std_min = -20.0;
+  double log_std_max = 2.0;
+  double tanh_eps = 1e-6;
+};
+
+// A training batch, one sample per column.
+template <class S>
+struct SacBatch {
+  Mat<S> obs;       // [obs_dim x B]
+  Mat<S> act;       // [act_dim x B], in [-1, 1]
+  Mat<S> next_obs;  // [obs_dim x B]
+  Vec<S> reward;    // [B]
+  Vec<S> done;      // [B]: 1 = terminal (no bootstrap); time-limit ends are stored as 0
+};
+
+struct SacLosses {
+  double critic = 0, actor = 0, alpha_loss = 0, alpha = 0;
+  double mean_q = 0, mean_log_prob = 0;
+};
+
+// Outputs of one actor pass (kept for the backward pass).
+template <class S>
+struct ActorPass {
+  Mat<S> head;      // [2 act x B]: mu rows then raw log_std rows
+  Mat<S> log_std;   // clamped
+  Mat<S> std;
+  Mat<S> eps;
+  Mat<S> action;    // tanh(u)
+  Vec<S> log_prob;  // [B]
+};
+
+template <class S>
+class SacAgent {
+ public:
+  SacAgent() = default;
+  SacAgent(const SacOptions& o, Rng& init_rng) : options(o), log_alpha(o.init_log_alpha) {
+    std::vector<int> latent = {o.obs_dim};
+    latent.insert(latent.end(), o.hidden.begin(), o.hidden.end());
+    actor_latent = Mlp<S>(latent, /*relu_on_last=*/true);
+    actor_head = Mlp<S>({o.hidden.back(), 2 * o.act_dim}, false);
+    std::vector<int> critic = {o.obs_dim + o.act_dim};
+    critic.insert(critic.end(), o.hidden.begin(), o.hidden.end());
+    critic.push_back(1);
+    q1 = Mlp<S>(critic, false);
+    q2 = Mlp<S>(critic, false);
+    // SB3 builds mu and log_std as two nn.Linear layers; initialising the fused head row block
+    // by row block from one stream is the same distribution.
+    actor_latent.init_pytorch_default(init_rng);
+    actor_head.init_pytorch_default(init_rng);
+    q1.init_pytorch_default(init_rng);
+    q2.init_pytorch_default(init_rng);
+    q1_target = q1;
+    q2_target = q2;
+    AdamOptions a;
+    a.lr = o.lr;
+    latent_opt = Adam<S>(actor_latent, a);
+    head_opt = Adam<S>(actor_head, a);
+    q1_opt = Adam<S>(q1, a);
+    q2_opt = Adam<S>(q2, a);
+    alpha_opt.options = a;
+  }
+
+  // Actor pass on obs with the given standard-normal noise (eps [act x B]).
+  void actor_forward(const Mat<S>& obs, const Mat<S>& eps, ActorPass<S>* p) {
+    const int A = options.act_dim;
+    p->head = actor_head.forward(actor_latent.forward(obs));
+    p->log_std = p->head.bottomRows(A).cwiseMax(S(options.log_std_min)).cwiseMin(S(options.log_std_max));
+    p->std = p->log_std.array().exp();
+    p->eps = eps;
+    const Mat<S> u = p->head.topRows(A) + (p->std.array() * eps.array()).matrix();
+    p->action = u.array().tanh();
+    const S half_log_2pi = S(0.5 * std::log(2.0 * 3.14159265358979323846));
+    const Mat<S> normal = -S(0.5) * eps.array().square() - p->log_std.array() - half_log_2pi;
+    const Mat<S> correction = (S(1) - p->action.array().square() + S(options.tanh_eps)).log();
+    p->log_prob = (normal - correction).colwise().sum().transpose();
+  }
+
+  // Deterministic action tanh(mu) for obs [obs x B].
+  Mat<S> deterministic_action(const Mat<S>& obs) {
+    const Mat<S> head = actor_head.forward(actor_latent.forward(obs));
+    return head.topRows(options.act_dim).array().tanh();
+  }
+
+  // One SAC gradient step. eps_pi and eps_next are the reparameterisation noise for the
+  // current and next observations ([act x B], standard normal).
+  SacLosses update(const SacBatch<S>& b, const Mat<S>& eps_pi, const Mat<S>& eps_next) {
+    const int A = options.act_dim, D = options.obs_dim;
+    const Eigen::Index B = b.obs.cols();
+    const S inv_b = S(1) / S(B);
+    SacLosses out;
+
+    // Next actions first (no gradients needed); the actor is unchanged until its own step, so
+    // this equals SB3's order while keeping the current-observation pass cached for backward.
+    ActorPass<S> next;
+    actor_forward(b.next_obs, eps_next, &next);
+    ActorPass<S>& pi = pi_;
+    actor_forward(b.obs, eps_pi, &pi);
+
+    // Entropy coefficient: loss -(log_alpha * (log_prob + target_entropy)).mean().
+    const double alpha = std::exp(log_alpha);
+    const double mean_logp = static_cast<double>(pi.log_prob.mean());
+    out.alpha_loss = -log_alpha * (mean_logp + options.target_entropy);
+    alpha_opt.step(&log_alpha, -(mean_logp + options.target_entropy));
+    out.alpha = alpha;
+    out.mean_log_prob = mean_logp;
+
+    // Target: r + (1 - done) * gamma * (min target Q(s', a') - alpha * log pi(a'|s')).
+    x_next_.resize(D + A, B);
+    x_next_.topRows(D) = b.next_obs;
+    x_next_.bottomRows(A) = next.action;
+    const Mat<S> tq1 = q1_target.forward(x_next_);
+    const Mat<S> tq2 = q2_target.forward(x_next_);
+    const Vec<S> next_v = (tq1.cwiseMin(tq2).transpose() - S(alpha) * next.log_prob);
+    const Vec<S> y = b.reward + (S(options.gamma) * (Vec<S>::Ones(B) - b.done).array() * next_v.array()).matrix();
+
+    // Critic step: 0.5 * sum_i mean((Q_i - y)^2).
+    x_data_.resize(D + A, B);
+    x_data_.topRows(D) = b.obs;
+    x_data_.bottomRows(A) = b.act;
+    const Mat<S> cq1 = q1.forward(x_data_);
+    const Mat<S> d1 = (cq1 - y.transpose()) * inv_b;
+    q1.backward(d1, true, nullptr);
+    const Mat<S> cq2 = q2.forward(x_data_);
+    const Mat<S> d2 = (cq2 - y.transpose()) * inv_b;
+    q2.backward(d2, true, nullptr);
+    out.critic = 0.5 * static_cast<double>(((cq1 - y.transpose()).array().square().mean() +
+                                            (cq2 - y.transpose()).array().square().mean()));
+    out.mean_q = static_cast<double>(cq1.mean());
+    q1_opt.step(&q1);
+    q2_opt.step(&q2);
+
+    // Actor step: mean(alpha * log pi - min_i Q_i(s, a_pi)), through the updated critics.
+    x_pi_.resize(D + A, B);
+    x_pi_.topRows(D) = b.obs;
+    x_pi_.bottomRows(A) = pi.action;
+    // Each critic keeps its own forward cache, so both can be evaluated before either backward.
+    const Mat<S> p1 = q1.forward(x_pi_);
+    const Mat<S> p2 = q2.forward(x_pi_);
+    Mat<S> g1 = Mat<S>::Zero(1, B), g2 = Mat<S>::Zero(1, B);
+    double actor_loss = 0;
+    for (Eigen::Index k = 0; k < B; ++k) {
+      const bool first = p1(0, k) <= p2(0, k);  // torch.min picks the first on ties
+      (first ? g1 : g2)(0, k) = -inv_b;
+      actor_loss += alpha * static_cast<double>(pi.log_prob[k]) - static_cast<double>(first ? p1(0, k) : p2(0, k));
+    }
+    out.actor = actor_loss / static_cast<double>(B);
+    Mat<S> dx1, dx2;
+    q1.backward(g1, false, &dx1);
+    q2.backward(g2, false, &dx2);
+    const Mat<S> da = dx1.bottomRows(A) + dx2.bottomRows(A);
+
+    const Mat<S> one_minus_a2 = (S(1) - pi.action.array().square()).matrix();
+    const Mat<S> g = (S(2) * pi.action.array() * one_minus_a2.array() / (one_minus_a2.array() + S(options.tanh_eps)));
+    const S alpha_b = S(alpha) * inv_b;
+    const Mat<S> du = (da.array() * one_minus_a2.array() + alpha_b * g.array()).matrix();
+    Mat<S> dhead(2 * A, B);
+    dhead.topRows(A) = du;
+    const Mat<S> raw = pi.head.bottomRows(A);
+    for (Eigen::Index k = 0; k < B; ++k) {
+      for (int j = 0; j < A; ++j) {
+        const bool clamped = raw(j, k) < S(options.log_std_min) || raw(j, k) > S(options.log_std_max);
+        dhead(A + j, k) = clamped ? S(0) : du(j, k) * pi.std(j, k) * pi.eps(j, k) - alpha_b;
+      }
+    }
+    // The actor's caches still hold the pass on b.obs (the critics never touch them).
+    Mat<S> dlatent;
+    actor_head.backward(dhead, true, &dlatent);
+    actor_latent.backward(dlatent, true, nullptr);
+    latent_opt.step(&actor_latent);
+    head_opt.step(&actor_head);
+
+    polyak_update(q1, &q1_target, S(options.tau));
+    polyak_update(q2, &q2_target, S(options.tau));
+    return out;
+  }
+
+  SacOptions options;
+  Mlp<S> actor_latent, actor_head, q1, q2, q1_target, q2_target;
+  double log_alpha = 0.0;
+  Adam<S> latent_opt, head_opt, q1_opt, q2_opt;
+  ScalarAdam alpha_opt;
+
+ private:
+  ActorPass<S> pi_;
+  Mat<S> x_next_, x_data_, x_pi_;
+};
+
+}  // namespace evade::sac
