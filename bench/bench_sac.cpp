@@ -1,0 +1,36 @@
+// One SAC gradient update (batch 256, obs 20, act 6, 512/256 networks, replay sampling included),
+// as in the paper's set-up. Compare with bench/sac_update_torch.py run in the same session.
+#include <benchmark/benchmark.h>
+
+#include "evade/train/sac/replay_buffer.hpp"
+#include "evade/train/sac/sac_agent.hpp"
+
+namespace {
+
+using namespace evade;
+using namespace evade::sac;
+
+void BM_SacUpdate(benchmark::State& state) {
+  SacOptions o;  // obs 20, act 6, hidden 512/256
+  Rng rng(1);
+  SacAgent<float> agent(o, rng);
+  ReplayBuffer buffer(100000, o.obs_dim, o.act_dim);
+  std::vector<float> obs(o.obs_dim), next(o.obs_dim), act(o.act_dim);
+  for (int k = 0; k < 100000; ++k) {
+    for (float& v : obs) v = static_cast<float>(rng.normal());
+    for (float& v : next) v = static_cast<float>(rng.normal());
+    for (float& v : act) v = static_cast<float>(rng.uniform(-1, 1));
+    buffer.add(obs.data(), act.data(), static_cast<float>(rng.normal()), next.data(), k % 97 == 0);
+  }
+  SacBatch<float> batch;
+  Mat<float> e1(o.act_dim, 256), e2(o.act_dim, 256);
+  for (auto _ : state) {
+    buffer.sample(256, rng, &batch);
+    for (Eigen::Index k = 0; k < e1.size(); ++k) e1.data()[k] = static_cast<float>(rng.normal());
+    for (Eigen::Index k = 0; k < e2.size(); ++k) e2.data()[k] = static_cast<float>(rng.normal());
+    benchmark::DoNotOptimize(agent.update(batch, e1, e2));
+  }
+}
+BENCHMARK(BM_SacUpdate)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
