@@ -181,6 +181,35 @@ TEST(SacTrainer, SameSeedSameRun) {
   EXPECT_NE(agent_bits(a.agent()), agent_bits(d.agent()));
 }
 
+TEST(SacTrainer, DivergenceStopsAndKeepsTheLastGoodCheckpoint) {
+  const std::string root = testing::TempDir() + "/evade_diverge_test";
+  std::filesystem::remove_all(root);
+  auto model = SimModel::load();
+  TrainConfig c = tiny_config();
+  c.total_steps = 2000;
+  c.checkpoint_every = 600;
+  Trainer t(c, root, model);
+  t.run([&] { return t.steps() >= 600; });
+  const std::string ckpt = root + "/checkpoint.bin";
+  ASSERT_TRUE(std::filesystem::exists(ckpt));
+  const auto size_before = std::filesystem::file_size(ckpt);
+  const auto time_before = std::filesystem::last_write_time(ckpt);
+  // A NaN in the first critic layer poisons the next loss.
+  t.mutable_agent().q1.layers[0].W(0, 0) = std::nanf("");
+  try {
+    t.run();
+    FAIL() << "a NaN weight did not stop training";
+  } catch (const TrainingDiverged& e) {
+    EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("last good checkpoint is kept"), std::string::npos);
+  }
+  EXPECT_EQ(std::filesystem::file_size(ckpt), size_before);
+  EXPECT_EQ(std::filesystem::last_write_time(ckpt), time_before);
+  Trainer again(c, root, model);
+  EXPECT_NO_THROW(again.resume());
+  EXPECT_EQ(again.steps(), 600);
+}
+
 TEST(TrainConfig, RefusesBadFilesWithKeyInMessage) {
   struct Case {
     const char* json;
@@ -211,7 +240,7 @@ TEST(TrainConfig, RefusesBadFilesWithKeyInMessage) {
 }
 
 TEST(TrainConfig, ShippedConfigsParse) {
-  for (const char* name : {"smoke.json", "paper.json"}) {
+  for (const char* name : {"smoke.json", "paper.json", "rich.json"}) {
     const std::string path = std::string(EVADE_SOURCE_DIR) + "/configs/" + name;
     EXPECT_NO_THROW(load_train_config(path)) << path;
   }

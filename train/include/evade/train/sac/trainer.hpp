@@ -55,6 +55,8 @@ class Trainer {
   long steps() const { return steps_; }
   long updates() const { return updates_; }
   const SacAgent<float>& agent() const { return agent_; }
+  // For tests that need to break the networks (divergence handling).
+  SacAgent<float>& mutable_agent() { return agent_; }
   const std::deque<EpisodeStat>& recent_episodes() const { return recent_; }
 
  private:
