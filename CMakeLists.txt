@@ -16,6 +16,7 @@ option(EVADE_BUILD_TRAIN "Build the host side (MuJoCo benchmark, trainers, CLI)"
 option(EVADE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(EVADE_BUILD_BENCH "Build the Google Benchmark binary evade-bench" ON)
 option(EVADE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(EVADE_HOST_NATIVE "Compile the host side (training, evaluation) for this CPU (-march=native)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(EvadeWarnings)
@@ -26,6 +27,8 @@ endif()
 
 add_subdirectory(runtime)
 add_subdirectory(codegen)
+include(EvadePolicy)       # evade_add_policy(): generated policy code as a library
+add_subdirectory(models)   # the shipped policy, generated and compiled in every build
 if(EVADE_BUILD_TRAIN)
   add_subdirectory(train)
 endif()
@@ -36,3 +39,5 @@ endif()
 if(EVADE_BUILD_BENCH AND EVADE_BUILD_TRAIN)
   add_subdirectory(bench)
 endif()
+
+include(EvadeInstall)      # cmake --install: runtime headers, evade-codegen, package config

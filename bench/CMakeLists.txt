@@ -4,6 +4,12 @@ add_executable(evade-bench
   bench_kinematics.cpp
   bench_sim.cpp
   bench_env.cpp
+  bench_sac.cpp
+  bench_policy.cpp
 )
 target_link_libraries(evade-bench PRIVATE evade::train benchmark::benchmark benchmark::benchmark_main)
+# BM_Policy*: the generated shipped policy against Eigen and naive loops on the same weights.
+target_link_libraries(evade-bench PRIVATE evade_shipped_policy)
+set_source_files_properties(bench_policy.cpp PROPERTIES COMPILE_DEFINITIONS
+                            EVADE_BENCH_POLICY_MODEL="${CMAKE_SOURCE_DIR}/models/policy.safetensors")
 evade_warnings(evade-bench)

@@ -34,8 +34,8 @@ void BM_EnvStep(benchmark::State& state) {
     benchmark::DoNotOptimize(obs);
     if (env.outcome() != Outcome::kRunning) reset();
   }
-  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                     benchmark::Counter::kIsRate);
+  state.counters["steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_EnvStep)->UseRealTime();
 
@@ -53,8 +53,8 @@ void BM_VecEnvStep(benchmark::State& state) {
     ++t;
     env.step(actions.data());
   }
-  state.counters["env_steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * 10,
-                                                         benchmark::Counter::kIsRate);
+  state.counters["env_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * 10, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_VecEnvStep)->Arg(1)->Arg(2)->UseRealTime();
 

@@ -11,7 +11,8 @@ namespace {
 // Baseline: the usual hand-expanded UR closed form, flange position only (double, libm).
 void flange_closed_form(const double q[6], double p[3]) {
   using evade::ur5e::kDh;
-  const double d1 = kDh[0].d, a2 = kDh[1].a, a3 = kDh[2].a, d4 = kDh[3].d, d5 = kDh[4].d, d6 = kDh[5].d;
+  const double d1 = kDh[0].d, a2 = kDh[1].a, a3 = kDh[2].a, d4 = kDh[3].d, d5 = kDh[4].d,
+               d6 = kDh[5].d;
   const double c1 = std::cos(q[0]), s1 = std::sin(q[0]), c2 = std::cos(q[1]), s2 = std::sin(q[1]);
   const double c5 = std::cos(q[4]), s5 = std::sin(q[4]);
   const double c23 = std::cos(q[1] + q[2]), s23 = std::sin(q[1] + q[2]);

@@ -10,7 +10,9 @@ namespace {
 using namespace evade;
 using namespace evade::sac;
 
+// state.range(0): Eigen GEMM threads (OpenMP).
 void BM_SacUpdate(benchmark::State& state) {
+  Eigen::setNbThreads(static_cast<int>(state.range(0)));
   SacOptions o;  // obs 20, act 6, hidden 512/256
   Rng rng(1);
   SacAgent<float> agent(o, rng);
@@ -31,6 +33,6 @@ void BM_SacUpdate(benchmark::State& state) {
     benchmark::DoNotOptimize(agent.update(batch, e1, e2));
   }
 }
-BENCHMARK(BM_SacUpdate)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SacUpdate)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

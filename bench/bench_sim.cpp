@@ -22,8 +22,8 @@ void BM_MujocoControlStep(benchmark::State& state) {
       step = 0;
     }
   }
-  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                     benchmark::Counter::kIsRate);
+  state.counters["steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_MujocoControlStep);
 

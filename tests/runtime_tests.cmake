@@ -1,3 +1,9 @@
 evade_add_test(test_runtime
   SOURCES test_det_math.cpp test_kinematics.cpp
   LIBS evade::runtime)
+find_package(Ceres QUIET)
+if(Ceres_FOUND)
+  evade_add_test(test_kinematics_jet
+    SOURCES test_kinematics_jet.cpp
+    LIBS evade::runtime Ceres::ceres)
+endif()

@@ -101,7 +101,8 @@ TEST(SacActor, LogProbMatchesChangeOfVariables) {
   for (int k = 0; k < 6; ++k) {
     double direct = 0;
     for (int j = 0; j < 3; ++j) {
-      const double mu = p.head(j, k), ls = std::clamp(p.head(3 + j, k), -20.0, 2.0), sd = std::exp(ls);
+      const double mu = p.head(j, k), ls = std::clamp(p.head(3 + j, k), -20.0, 2.0),
+                   sd = std::exp(ls);
       const double u = mu + sd * eps(j, k);
       EXPECT_NEAR(p.action(j, k), std::tanh(u), 1e-15);
       // log N(u; mu, sd) - log(1 - tanh(u)^2 + 1e-6)
@@ -113,7 +114,8 @@ TEST(SacActor, LogProbMatchesChangeOfVariables) {
 }
 
 // Independent forward of a ReLU MLP with a scalar loop (no Eigen products).
-double mlp_scalar(const Mlp<double>& net, const std::vector<double>& x, std::vector<double>* out_vec = nullptr) {
+double mlp_scalar(const Mlp<double>& net, const std::vector<double>& x,
+                  std::vector<double>* out_vec = nullptr) {
   std::vector<double> a = x;
   for (size_t i = 0; i < net.layers.size(); ++i) {
     const Linear<double>& l = net.layers[i];
@@ -138,8 +140,8 @@ struct Sample {
 };
 
 // Squashed Gaussian written out for one sample: returns action and log-prob.
-void actor_scalar(const SacAgent<double>& ag, const std::vector<double>& obs, const std::vector<double>& eps,
-                  std::vector<double>* action, double* logp) {
+void actor_scalar(const SacAgent<double>& ag, const std::vector<double>& obs,
+                  const std::vector<double>& eps, std::vector<double>* action, double* logp) {
   // The latent layers all end in ReLU (mlp_scalar leaves the last layer linear, so loop here).
   std::vector<double> a = obs;
   for (const Linear<double>& l : ag.actor_latent.layers) {
@@ -228,7 +230,8 @@ TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
       const double tq = std::fmin(mlp_scalar(before.q1_target, cat(s.next_obs, na)),
                                   mlp_scalar(before.q2_target, cat(s.next_obs, na)));
       const double y = s.reward + (1 - s.done) * 0.99 * (tq - alpha * nlogp);
-      const double e1 = mlp_scalar(c1, cat(s.obs, s.act)) - y, e2 = mlp_scalar(c2, cat(s.obs, s.act)) - y;
+      const double e1 = mlp_scalar(c1, cat(s.obs, s.act)) - y,
+                   e2 = mlp_scalar(c2, cat(s.obs, s.act)) - y;
       l1 += e1 * e1;
       l2 += e2 * e2;
     }
@@ -252,7 +255,8 @@ TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
   });
   for_each_param(agent.q1, [&](double&, double g) { analytic.push_back(g); });
   ASSERT_EQ(numeric.size(), analytic.size());
-  for (size_t i = 0; i < numeric.size(); ++i) worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
+  for (size_t i = 0; i < numeric.size(); ++i)
+    worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
   EXPECT_LT(worst, 1e-7) << "critic gradient";
 
   // Actor loss with the *updated* critics and the pre-update alpha.
@@ -262,7 +266,8 @@ TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
       std::vector<double> act;
       double logp;
       actor_scalar(a, s.obs, s.eps_pi, &act, &logp);
-      const double q = std::fmin(mlp_scalar(agent.q1, cat(s.obs, act)), mlp_scalar(agent.q2, cat(s.obs, act)));
+      const double q =
+          std::fmin(mlp_scalar(agent.q1, cat(s.obs, act)), mlp_scalar(agent.q2, cat(s.obs, act)));
       l += alpha * logp - q;
     }
     return l / B;
@@ -286,7 +291,8 @@ TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
     });
     Mlp<double> g = updated_grads;
     for_each_param(g, [&](double&, double gr) { analytic.push_back(gr); });
-    for (size_t i = 0; i < numeric.size(); ++i) worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
+    for (size_t i = 0; i < numeric.size(); ++i)
+      worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
   }
   EXPECT_LT(worst, 1e-6) << "actor gradient";
 

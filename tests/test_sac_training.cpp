@@ -79,7 +79,8 @@ TEST(SacLearning, SolvesPointMassReaching) {
       agent.update(batch, e1, e2);
     }
   }
-  std::printf("point mass: mean return of the last 40 episodes %.2f (random policy ~ -40)\n", last_window_mean);
+  std::printf("point mass: mean return of the last 40 episodes %.2f (random policy ~ -40)\n",
+              last_window_mean);
   EXPECT_GT(last_window_mean, -6.0);
 }
 
@@ -102,7 +103,8 @@ TrainConfig tiny_config() {
 
 std::vector<float> agent_bits(const SacAgent<float>& a) {
   std::vector<float> v;
-  for (const Mlp<float>* net : {&a.actor_latent, &a.actor_head, &a.q1, &a.q2, &a.q1_target, &a.q2_target})
+  for (const Mlp<float>* net :
+       {&a.actor_latent, &a.actor_head, &a.q1, &a.q2, &a.q1_target, &a.q2_target})
     for (const Linear<float>& l : net->layers) {
       v.insert(v.end(), l.W.data(), l.W.data() + l.W.size());
       v.insert(v.end(), l.b.data(), l.b.data() + l.b.size());
@@ -155,7 +157,8 @@ TEST(SacTrainer, KilledAndResumedRunEqualsUninterruptedRun) {
   ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0);
   EXPECT_EQ(straight.agent().log_alpha, second.agent().log_alpha);
-  EXPECT_EQ(metrics_without_time(root + "/straight/metrics.csv"), metrics_without_time(root + "/resumed/metrics.csv"));
+  EXPECT_EQ(metrics_without_time(root + "/straight/metrics.csv"),
+            metrics_without_time(root + "/resumed/metrics.csv"));
   // The exported models are the same bits too.
   const PolicyModel pa = read_policy_model(root + "/straight/policy.safetensors");
   const PolicyModel pb = read_policy_model(root + "/resumed/policy.safetensors");
@@ -233,7 +236,8 @@ TEST(TrainConfig, RefusesBadFilesWithKeyInMessage) {
       parse_train_config(k.json, "cfg.json");
       ADD_FAILURE() << "accepted " << k.json;
     } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find(k.message), std::string::npos) << k.json << " -> " << e.what();
+      EXPECT_NE(std::string(e.what()).find(k.message), std::string::npos)
+          << k.json << " -> " << e.what();
       EXPECT_NE(std::string(e.what()).find("cfg.json"), std::string::npos);
     }
   }

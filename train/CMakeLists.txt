@@ -3,6 +3,8 @@ find_package(mujoco REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED)  # Eigen parallelises its GEMMs with it (TrainConfig::gemm_threads)
+find_package(Ceres REQUIRED)
 
 add_library(evade_train STATIC
   src/mjcf.cpp
@@ -16,6 +18,12 @@ add_library(evade_train STATIC
   src/evaluator.cpp
   src/scripted_controller.cpp
   src/controller_factory.cpp
+  src/policy_controller.cpp
+  src/apf_controller.cpp
+  src/apf_params_file.cpp
+  src/apf_rollout.cpp
+  src/apf_fit.cpp
+  src/apf_supervised_controller.cpp
   src/vec_env.cpp
   src/sac/train_config.cpp
   src/sac/sac_checkpoint.cpp
@@ -23,13 +31,23 @@ add_library(evade_train STATIC
 )
 add_library(evade::train ALIAS evade_train)
 target_include_directories(evade_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(evade_train PUBLIC evade::runtime evade::model_file mujoco::mujoco Eigen3::Eigen
+target_link_libraries(evade_train PUBLIC evade::runtime evade::model_file evade::codegen mujoco::mujoco Eigen3::Eigen
                                           nlohmann_json::nlohmann_json)
+target_link_libraries(evade_train PRIVATE Ceres::ceres)  # APF fit (src/apf_fit.cpp) only
 # The exported model records the commit it was trained from.
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                 OUTPUT_VARIABLE EVADE_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 set_source_files_properties(src/sac/trainer.cpp PROPERTIES COMPILE_DEFINITIONS EVADE_GIT_COMMIT="${EVADE_GIT_COMMIT}")
 evade_warnings(evade_train)
+# The learner's GEMMs are most of the training time: let Eigen use this CPU's vector units.
+# Runtime code stays bit-exact regardless (evade::runtime adds -ffp-contract=off).
+if(EVADE_HOST_NATIVE)
+  target_compile_options(evade_train PUBLIC -march=native)
+  # GCC 12 false positive inside its own avx512fintrin.h when Eigen uses AVX-512 (GCC bug 105593).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(evade_train PUBLIC -Wno-maybe-uninitialized)
+  endif()
+endif()
 
 add_executable(evade
   cli/main.cpp
@@ -39,7 +57,9 @@ add_executable(evade
   cli/cmd_eval.cpp
   cli/output_file.cpp
   cli/cmd_train.cpp
+  cli/cmd_fit_apf.cpp
 )
 target_include_directories(evade PRIVATE cli)
 target_link_libraries(evade PRIVATE evade::train CLI11::CLI11)
+target_compile_definitions(evade PRIVATE EVADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 evade_warnings(evade)

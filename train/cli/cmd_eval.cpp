@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "evade/train/apf_supervised_controller.hpp"
 #include "evade/train/evaluator.hpp"
 #include "output_file.hpp"
 
@@ -83,7 +84,7 @@ void write_records(const EvalReport& r, const std::string& dir) {
 void register_eval(CLI::App& app) {
   auto* cmd = app.add_subcommand("eval", "Run the benchmark evaluation protocol for a controller");
   static EvalArgs a;
-  cmd->add_option("--controller", a.controller, "KIND[:ARG]: scripted, zero")->required();
+  cmd->add_option("--controller", a.controller, "KIND[:ARG]: scripted, zero, apf[:PARAMS.json], policy:MODEL, policy+apf:MODEL,PARAMS[,clearance=M][,hold=N], supervised:KIND[:ARG],PARAMS[,...]")->required();
   cmd->add_option("--dataset", a.dataset, "1d | 2d | 3d | combined")->required();
   cmd->add_option("--seeds", a.seeds, "Number of evaluation seeds (default 10)");
   cmd->add_option("--episodes", a.episodes, "Episodes per seed (default 100)");
@@ -101,8 +102,15 @@ void register_eval(CLI::App& app) {
     if (a.episodes < 1) throw CliError("--episodes: must be >= 1, got " + std::to_string(a.episodes));
     if (a.threads < 1) throw CliError("--threads: must be >= 1, got " + std::to_string(a.threads));
     ControllerFactory factory;
+    std::shared_ptr<SupervisorUsage> usage;
     try {
-      factory = make_controller_factory(a.controller);
+      SupervisedSpec supervised;  // policy+apf / supervised: count the sources it used
+      if (parse_supervised_spec(a.controller, &supervised)) {
+        usage = std::make_shared<SupervisorUsage>();
+        factory = make_supervised_factory(supervised, usage);
+      } else {
+        factory = make_controller_factory(a.controller);
+      }
     } catch (const std::invalid_argument& e) {
       throw CliError(std::string("--controller: ") + e.what());
     }
@@ -115,9 +123,14 @@ void register_eval(CLI::App& app) {
     o.env.record = !a.record_dir.empty();
     const EvalReport report = evaluate(factory, o, SimModel::load());
     std::printf("%s", format_table(report, a.controller).c_str());
+    if (usage) std::printf("%s", usage->format().c_str());
     std::printf("  (%.1f s wall, %.0f env steps/s on %d threads)\n", report.wall_time_s, report.env_steps_per_s,
                 o.threads);
-    if (!a.json_path.empty()) write_file_atomic(a.json_path, report_json(report, a.controller).dump(1) + "\n");
+    if (!a.json_path.empty()) {
+      nlohmann::json j = report_json(report, a.controller);
+      if (usage) j["supervisor"] = usage->to_json();
+      write_file_atomic(a.json_path, j.dump(1) + "\n");
+    }
     if (!a.record_dir.empty()) write_records(report, a.record_dir);
   });
 }

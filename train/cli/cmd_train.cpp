@@ -2,6 +2,7 @@
 // Trains SAC; SIGINT/SIGTERM stop it cleanly after writing a checkpoint.
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "commands.hpp"
@@ -11,7 +12,9 @@ namespace evade::cli {
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
+void on_signal(int) {
+  g_stop = 1;
+}
 }  // namespace
 
 void register_train(CLI::App& app) {
@@ -19,7 +22,8 @@ void register_train(CLI::App& app) {
   static std::string config_path, out_dir, resume_dir;
   cmd->add_option("--config", config_path, "Training config (JSON, see configs/)");
   cmd->add_option("--out", out_dir, "Run directory, e.g. runs/NAME");
-  cmd->add_option("--resume", resume_dir, "Continue the run in this directory from its last checkpoint");
+  cmd->add_option("--resume", resume_dir,
+                  "Continue the run in this directory from its last checkpoint");
   cmd->callback([] {
     std::string dir = !resume_dir.empty() ? resume_dir : out_dir;
     if (dir.empty()) throw CliError("give --out runs/NAME (new run) or --resume runs/NAME");
@@ -31,7 +35,8 @@ void register_train(CLI::App& app) {
       cfg = dir + "/config.json";
     }
     if (resume_dir.empty() && std::filesystem::exists(dir + "/checkpoint.bin"))
-      throw CliError("'" + dir + "' already holds a run; use --resume " + dir + " or another --out");
+      throw CliError("'" + dir + "' already holds a run; use --resume " + dir +
+                     " or another --out");
     sac::TrainConfig config;
     try {
       config = sac::load_train_config(cfg);
@@ -47,8 +52,16 @@ void register_train(CLI::App& app) {
     } catch (const sac::TrainingDiverged& e) {
       throw CliError(std::string("training diverged: ") + e.what());
     }
-    std::printf("%s: %ld steps, %ld updates; model %s/policy.safetensors\n", config.name.c_str(), trainer.steps(),
-                trainer.updates(), dir.c_str());
+    std::printf("%s: %ld steps, %ld updates; model %s/policy.safetensors\n", config.name.c_str(),
+                trainer.steps(), trainer.updates(), dir.c_str());
+    // Fig. 6-style curves next to metrics.csv (needs python3-matplotlib; a failure only warns).
+    const std::string plot = std::string(EVADE_SOURCE_DIR) + "/scripts/plot_training.py";
+    if (std::filesystem::exists(plot) && std::filesystem::exists("/usr/bin/python3")) {
+      const std::string plot_cmd = "/usr/bin/python3 '" + plot + "' '" + dir + "/metrics.csv' '" +
+                                   dir + "/training.png' --title '" + config.name + "' > /dev/null";
+      if (std::system(plot_cmd.c_str()) != 0)
+        std::fprintf(stderr, "warning: could not draw %s/training.png\n", dir.c_str());
+    }
   });
 }
 

@@ -16,5 +16,6 @@ void register_fk(CLI::App& app);
 void register_mjcf(CLI::App& app);
 void register_eval(CLI::App& app);
 void register_train(CLI::App& app);
+void register_fit_apf(CLI::App& app);
 
 }  // namespace evade::cli

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   evade::cli::register_mjcf(app);
   evade::cli::register_eval(app);
   evade::cli::register_train(app);
+  evade::cli::register_fit_apf(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

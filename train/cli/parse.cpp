@@ -19,12 +19,14 @@ double parse_double(const std::string& text, const std::string& what) {
   return v;
 }
 
-std::vector<double> parse_double_list(const std::string& text, size_t count, const std::string& what) {
+std::vector<double> parse_double_list(const std::string& text, size_t count,
+                                      const std::string& what) {
   std::vector<double> out;
   size_t start = 0;
   while (true) {
     const size_t comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::string item =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     out.push_back(parse_double(item, what + " value " + std::to_string(out.size() + 1)));
     if (comma == std::string::npos) break;
     start = comma + 1;

@@ -7,7 +7,10 @@ namespace evade {
 ApfRolloutEpisode make_rollout_episode(const EpisodeSpec& episode, int horizon, bool noise) {
   ApfRolloutEpisode ep;
   for (int j = 0; j < ur5e::kNumJoints; ++j) ep.q0[j] = episode.q0[j];
-  for (int a = 0; a < 3; ++a) ep.target[a] = episode.target[a];
+  for (int a = 0; a < 3; ++a) {
+    ep.target[a] = episode.target[a];
+    ep.ee_start[a] = episode.ee_start[a];
+  }
   ep.radius = episode.obstacle_radius;
   ep.horizon = horizon;
   // The same streams, drawn in the same order, as ReachEnv::reset / step_action / observe.
@@ -31,14 +34,16 @@ ApfRolloutEpisode make_rollout_episode(const EpisodeSpec& episode, int horizon, 
     for (int j = 0; j < ur5e::kNumJoints; ++j) jn[j] = q_std * joint_rng.normal();
     ep.joint_noise.push_back(jn);
     std::array<float, 3> obs;
-    for (int a = 0; a < 3; ++a) obs[a] = static_cast<float>(centre[a] + c_std * obstacle_rng.normal());
+    for (int a = 0; a < 3; ++a)
+      obs[a] = static_cast<float>(centre[a] + c_std * obstacle_rng.normal());
     ep.observed_centre.push_back(obs);
     std::array<float, 3> vel;
     obs_update_velocity(&state, obs.data(), vel.data());
     ep.observed_velocity.push_back(vel);
     // step_action(): action noise in policy units, scaled to rad/s.
     std::array<double, ur5e::kNumJoints> an;
-    for (int j = 0; j < ur5e::kNumJoints; ++j) an[j] = a_std * action_rng.normal() * spec::kActionScale;
+    for (int j = 0; j < ur5e::kNumJoints; ++j)
+      an[j] = a_std * action_rng.normal() * spec::kActionScale;
     ep.action_noise.push_back(an);
     perturbation.step();
   }

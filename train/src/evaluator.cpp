@@ -27,7 +27,8 @@ MeanStd mean_std(const std::vector<double>& v) {
 
 EvalReport evaluate(const ControllerFactory& factory, const EvalOptions& options,
                     std::shared_ptr<const SimModel> model) {
-  if (options.seeds < 1) throw std::invalid_argument("seeds must be >= 1, got " + std::to_string(options.seeds));
+  if (options.seeds < 1)
+    throw std::invalid_argument("seeds must be >= 1, got " + std::to_string(options.seeds));
   if (options.episodes < 1)
     throw std::invalid_argument("episodes must be >= 1, got " + std::to_string(options.episodes));
   if (options.threads < 1)
@@ -115,8 +116,9 @@ std::string format_table(const EvalReport& report, const std::string& title) {
                 title.c_str(), dataset_name(o.dataset), o.seeds, o.episodes,
                 static_cast<unsigned long long>(o.seed_base),
                 static_cast<unsigned long long>(o.seed_base + o.seeds - 1), report.success.mean,
-                report.success.std, report.collision.mean, report.collision.std, report.failure.mean,
-                report.failure.std, report.episode_length.mean, report.episode_length.std);
+                report.success.std, report.collision.mean, report.collision.std,
+                report.failure.mean, report.failure.std, report.episode_length.mean,
+                report.episode_length.std);
   return buf;
 }
 

@@ -45,13 +45,14 @@ std::string quat_rx(double alpha) {
 void emit_link_contents(std::ostringstream& x, int link, const std::string& indent) {
   // Geoms and sites of `link`, positions converted from DH frame `link` to the body frame.
   const bool is_base = link == 0;
-  auto to_body = [&](const double (&p)[3]) {
+  auto to_body = [&](const double(&p)[3]) {
     return is_base ? V3{p[0], p[1], p[2]} : dh_frame_to_body(ur5e::kDh[link - 1], p);
   };
   for (const ur5e::Capsule& c : ur5e::kCapsules) {
     if (c.link != link) continue;
-    x << indent << "<geom name=\"" << c.name << "\" type=\"capsule\" fromto=\"" << fmt3(to_body(c.p0))
-      << ' ' << fmt3(to_body(c.p1)) << "\" size=\"" << c.radius << "\" rgba=\"0.6 0.65 0.7 1\"/>\n";
+    x << indent << "<geom name=\"" << c.name << "\" type=\"capsule\" fromto=\""
+      << fmt3(to_body(c.p0)) << ' ' << fmt3(to_body(c.p1)) << "\" size=\"" << c.radius
+      << "\" rgba=\"0.6 0.65 0.7 1\"/>\n";
   }
   for (const ur5e::ReferencePoint& r : ur5e::kReferencePoints) {
     if (r.link != link) continue;
@@ -87,8 +88,8 @@ std::string ur5e_scene_mjcf() {
       pos = {prev.a, 0, prev.d};
       alpha = prev.alpha;
     }
-    x << indent << "<body name=\"link" << i << "\" pos=\"" << fmt3(pos) << "\" quat=\"" << quat_rx(alpha)
-      << "\">\n";
+    x << indent << "<body name=\"link" << i << "\" pos=\"" << fmt3(pos) << "\" quat=\""
+      << quat_rx(alpha) << "\">\n";
     indent += "  ";
     const ur5e::DhRow& dh = ur5e::kDh[i - 1];
     x << indent << "<joint name=\"joint" << i << "\" type=\"hinge\" axis=\"0 0 1\" range=\""
@@ -117,8 +118,9 @@ std::string ur5e_scene_mjcf() {
     << "  </worldbody>\n"
     << "  <actuator>\n";
   for (int i = 1; i <= ur5e::kNumJoints; ++i) {
-    x << "    <velocity name=\"servo" << i << "\" joint=\"joint" << i << "\" kv=\"" << kServoGain[i - 1]
-      << "\" ctrlrange=\"" << -spec::kMaxJointSpeed << ' ' << spec::kMaxJointSpeed << "\"/>\n";
+    x << "    <velocity name=\"servo" << i << "\" joint=\"joint" << i << "\" kv=\""
+      << kServoGain[i - 1] << "\" ctrlrange=\"" << -spec::kMaxJointSpeed << ' '
+      << spec::kMaxJointSpeed << "\"/>\n";
   }
   x << "  </actuator>\n</mujoco>\n";
   return x.str();

@@ -16,13 +16,20 @@ constexpr double kParkedObstacle[3] = {0.0, 0.0, -10.0};
 
 const char* outcome_name(Outcome outcome) {
   switch (outcome) {
-    case Outcome::kRunning: return "running";
-    case Outcome::kSuccess: return "success";
-    case Outcome::kCollisionObstacle: return "collision-obstacle";
-    case Outcome::kCollisionSelf: return "collision-self";
-    case Outcome::kCollisionFloor: return "collision-floor";
-    case Outcome::kBoundary: return "boundary";
-    case Outcome::kTimeout: return "timeout";
+    case Outcome::kRunning:
+      return "running";
+    case Outcome::kSuccess:
+      return "success";
+    case Outcome::kCollisionObstacle:
+      return "collision-obstacle";
+    case Outcome::kCollisionSelf:
+      return "collision-self";
+    case Outcome::kCollisionFloor:
+      return "collision-floor";
+    case Outcome::kBoundary:
+      return "boundary";
+    case Outcome::kTimeout:
+      return "timeout";
   }
   return "unknown";
 }
@@ -47,8 +54,11 @@ void ReachEnv::reset(const EpisodeSpec& episode) {
   check_rules(&clearance);
   min_clearance_ = clearance;
   if (options_.record) {
-    trajectory_.push_back({0, {ee_[0], ee_[1], ee_[2]}, {obstacle_[0], obstacle_[1], obstacle_[2]},
-                           {episode_.target[0], episode_.target[1], episode_.target[2]}, clearance});
+    trajectory_.push_back({0,
+                           {ee_[0], ee_[1], ee_[2]},
+                           {obstacle_[0], obstacle_[1], obstacle_[2]},
+                           {episode_.target[0], episode_.target[1], episode_.target[2]},
+                           clearance});
   }
   observe();
 }
@@ -67,12 +77,14 @@ void ReachEnv::observe() {
   double q[ur5e::kNumJoints];
   sim_.joint_positions(q);
   const double q_std = options_.observation_noise ? spec::kJointObsNoise : 0.0;
-  const double c_std = options_.observation_noise && options_.obstacle ? spec::kObstacleObsNoise : 0.0;
+  const double c_std =
+      options_.observation_noise && options_.obstacle ? spec::kObstacleObsNoise : 0.0;
   for (int j = 0; j < ur5e::kNumJoints; ++j)
     inputs_.q[j] = static_cast<float>(q[j] + q_std * joint_obs_rng_.normal());
   for (int a = 0; a < 3; ++a) {
     inputs_.target[a] = static_cast<float>(episode_.target[a]);
-    inputs_.obstacle_centre[a] = static_cast<float>(obstacle_[a] + c_std * obstacle_obs_rng_.normal());
+    inputs_.obstacle_centre[a] =
+        static_cast<float>(obstacle_[a] + c_std * obstacle_obs_rng_.normal());
   }
   inputs_.obstacle_radius = static_cast<float>(episode_.obstacle_radius);
 }
@@ -94,7 +106,8 @@ Outcome ReachEnv::check_rules(double* clearance) {
   if (self_clearance(seg) <= 0.0) return Outcome::kCollisionSelf;
   if (floor_clearance(seg) <= 0.0) return Outcome::kCollisionFloor;
   const Vec3<double> target{episode_.target[0], episode_.target[1], episode_.target[2]};
-  if (norm_squared(ee - target) <= spec::kSuccessDistance * spec::kSuccessDistance) return Outcome::kSuccess;
+  if (norm_squared(ee - target) <= spec::kSuccessDistance * spec::kSuccessDistance)
+    return Outcome::kSuccess;
   for (const Vec3<double>& p : fk.points) {
     const double v[3] = {p.x, p.y, p.z};
     for (int a = 0; a < 3; ++a)
@@ -110,7 +123,8 @@ StepResult ReachEnv::step_velocity(const double qdot[ur5e::kNumJoints]) {
 }
 
 StepResult ReachEnv::step_action(const double action[ur5e::kNumJoints]) {
-  if (outcome_ != Outcome::kRunning) throw std::logic_error("ReachEnv::step after the episode ended");
+  if (outcome_ != Outcome::kRunning)
+    throw std::logic_error("ReachEnv::step after the episode ended");
   double qdot[ur5e::kNumJoints];
   const double a_std = options_.action_noise ? spec::kActionNoise : 0.0;
   for (int j = 0; j < ur5e::kNumJoints; ++j)
@@ -138,8 +152,11 @@ StepResult ReachEnv::step_action(const double action[ur5e::kNumJoints]) {
   outcome_ = outcome;
 
   if (options_.record) {
-    StepRecord r{steps_, {ee_[0], ee_[1], ee_[2]}, {obstacle_[0], obstacle_[1], obstacle_[2]},
-                 {episode_.target[0], episode_.target[1], episode_.target[2]}, clearance};
+    StepRecord r{steps_,
+                 {ee_[0], ee_[1], ee_[2]},
+                 {obstacle_[0], obstacle_[1], obstacle_[2]},
+                 {episode_.target[0], episode_.target[1], episode_.target[2]},
+                 clearance};
     trajectory_.push_back(r);
   }
   observe();

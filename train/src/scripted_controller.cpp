@@ -40,7 +40,8 @@ void ScriptedController::step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoi
   const double vv[3] = {v.x, v.y, v.z};
   double w[3];
   for (int r = 0; r < 3; ++r) w[r] = inv[r][0] * vv[0] + inv[r][1] * vv[1] + inv[r][2] * vv[2];
-  for (int j = 0; j < ur5e::kNumJoints; ++j) qdot_cmd[j] = J[0][j] * w[0] + J[1][j] * w[1] + J[2][j] * w[2];
+  for (int j = 0; j < ur5e::kNumJoints; ++j)
+    qdot_cmd[j] = J[0][j] * w[0] + J[1][j] * w[1] + J[2][j] * w[2];
 }
 
 }  // namespace evade

@@ -28,7 +28,8 @@ mjModel* compile_from_string(const std::string& xml) {
   char err[1024] = {0};
   mjModel* m = mj_loadXML(name, vfs.get(), err, sizeof(err));
   mj_deleteVFS(vfs.get());
-  if (!m) throw std::runtime_error(std::string("MuJoCo could not compile the generated scene: ") + err);
+  if (!m)
+    throw std::runtime_error(std::string("MuJoCo could not compile the generated scene: ") + err);
   return m;
 }
 

@@ -72,7 +72,8 @@ void VecEnv::save(BinaryWriter* w) const {
 }
 
 void VecEnv::load(BinaryReader* r) {
-  if (r->get<int>() != options_.num_envs) throw std::runtime_error("checkpoint: number of environments differs");
+  if (r->get<int>() != options_.num_envs)
+    throw std::runtime_error("checkpoint: number of environments differs");
   for (int i = 0; i < size(); ++i) envs_[i]->load(r);
   r->get_array(obs_state_.data(), obs_state_.size());
   r->get_array(episode_counter_.data(), episode_counter_.size());

@@ -4,10 +4,18 @@ namespace evade::sac {
 
 namespace {
 
-void put_mat(const Mat<float>& m, BinaryWriter* w) { w->put_array(m.data(), static_cast<size_t>(m.size())); }
-void get_mat(Mat<float>* m, BinaryReader* r) { r->get_array(m->data(), static_cast<size_t>(m->size())); }
-void put_vec(const Vec<float>& v, BinaryWriter* w) { w->put_array(v.data(), static_cast<size_t>(v.size())); }
-void get_vec(Vec<float>* v, BinaryReader* r) { r->get_array(v->data(), static_cast<size_t>(v->size())); }
+void put_mat(const Mat<float>& m, BinaryWriter* w) {
+  w->put_array(m.data(), static_cast<size_t>(m.size()));
+}
+void get_mat(Mat<float>* m, BinaryReader* r) {
+  r->get_array(m->data(), static_cast<size_t>(m->size()));
+}
+void put_vec(const Vec<float>& v, BinaryWriter* w) {
+  w->put_array(v.data(), static_cast<size_t>(v.size()));
+}
+void get_vec(Vec<float>* v, BinaryReader* r) {
+  r->get_array(v->data(), static_cast<size_t>(v->size()));
+}
 
 void save_mlp(const Mlp<float>& net, BinaryWriter* w) {
   for (const Linear<float>& l : net.layers) {
@@ -45,19 +53,21 @@ void load_adam(Adam<float>* a, BinaryReader* r) {
 }  // namespace
 
 void save_agent(const SacAgent<float>& agent, BinaryWriter* w) {
-  for (const Mlp<float>* net :
-       {&agent.actor_latent, &agent.actor_head, &agent.q1, &agent.q2, &agent.q1_target, &agent.q2_target})
+  for (const Mlp<float>* net : {&agent.actor_latent, &agent.actor_head, &agent.q1, &agent.q2,
+                                &agent.q1_target, &agent.q2_target})
     save_mlp(*net, w);
-  for (const Adam<float>* opt : {&agent.latent_opt, &agent.head_opt, &agent.q1_opt, &agent.q2_opt}) save_adam(*opt, w);
+  for (const Adam<float>* opt : {&agent.latent_opt, &agent.head_opt, &agent.q1_opt, &agent.q2_opt})
+    save_adam(*opt, w);
   w->put(agent.log_alpha);
   w->put(agent.alpha_opt);
 }
 
 void load_agent(SacAgent<float>* agent, BinaryReader* r) {
-  for (Mlp<float>* net :
-       {&agent->actor_latent, &agent->actor_head, &agent->q1, &agent->q2, &agent->q1_target, &agent->q2_target})
+  for (Mlp<float>* net : {&agent->actor_latent, &agent->actor_head, &agent->q1, &agent->q2,
+                          &agent->q1_target, &agent->q2_target})
     load_mlp(net, r);
-  for (Adam<float>* opt : {&agent->latent_opt, &agent->head_opt, &agent->q1_opt, &agent->q2_opt}) load_adam(opt, r);
+  for (Adam<float>* opt : {&agent->latent_opt, &agent->head_opt, &agent->q1_opt, &agent->q2_opt})
+    load_adam(opt, r);
   agent->log_alpha = r->get<double>();
   r->get_into(&agent->alpha_opt);
 }

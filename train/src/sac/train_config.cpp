@@ -19,10 +19,13 @@ using nlohmann::json;
 }
 
 template <class T>
-T get_number(const json& j, const std::string& key, const std::string& source, double lo, double hi) {
+T get_number(const json& j, const std::string& key, const std::string& source, double lo,
+             double hi) {
   if (!j.is_number()) fail(source, key, "must be a number, got " + j.dump());
   const double v = j.get<double>();
-  if (!(v >= lo && v <= hi)) fail(source, key, "must be in [" + json(lo).dump() + ", " + json(hi).dump() + "], got " + j.dump());
+  if (!(v >= lo && v <= hi))
+    fail(source, key,
+         "must be in [" + json(lo).dump() + ", " + json(hi).dump() + "], got " + j.dump());
   if (std::is_integral<T>::value && v != static_cast<double>(static_cast<long long>(v)))
     fail(source, key, "must be an integer, got " + j.dump());
   return static_cast<T>(v);
@@ -55,6 +58,7 @@ std::string TrainConfig::to_json() const {
   j["checkpoint_every"] = checkpoint_every;
   j["log_every"] = log_every;
   j["threads"] = threads;
+  j["gemm_threads"] = gemm_threads;
   return j.dump(1);
 }
 
@@ -71,7 +75,8 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     const std::string& k = it.key();
     const json& v = it.value();
     if (k == "name") {
-      if (!v.is_string() || v.get<std::string>().empty()) fail(source, k, "must be a non-empty string");
+      if (!v.is_string() || v.get<std::string>().empty())
+        fail(source, k, "must be a non-empty string");
       c.name = v.get<std::string>();
     } else if (k == "seed") {
       c.seed = get_number<uint64_t>(v, k, source, 0, static_cast<double>(spec::kEvalSeedBase - 1));
@@ -116,13 +121,20 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
       if (!v.is_object()) fail(source, k, "must be an object");
       for (auto r = v.begin(); r != v.end(); ++r) {
         const std::string rk = "reward." + r.key();
-        if (r.key() == "alpha") c.reward.alpha = get_number<double>(r.value(), rk, source, 0, 1e6);
-        else if (r.key() == "n") c.reward.n = get_number<int>(r.value(), rk, source, 0, 20);
-        else if (r.key() == "beta") c.reward.beta = get_number<double>(r.value(), rk, source, 0, 1e6);
-        else if (r.key() == "gamma") c.reward.gamma = get_number<double>(r.value(), rk, source, 0, 1e9);
-        else if (r.key() == "delta") c.reward.delta = get_number<double>(r.value(), rk, source, 0, 1e6);
-        else if (r.key() == "epsilon") c.reward.epsilon = get_number<double>(r.value(), rk, source, 0, 1e6);
-        else fail(source, rk, "unknown key (known: alpha, n, beta, gamma, delta, epsilon)");
+        if (r.key() == "alpha")
+          c.reward.alpha = get_number<double>(r.value(), rk, source, 0, 1e6);
+        else if (r.key() == "n")
+          c.reward.n = get_number<int>(r.value(), rk, source, 0, 20);
+        else if (r.key() == "beta")
+          c.reward.beta = get_number<double>(r.value(), rk, source, 0, 1e6);
+        else if (r.key() == "gamma")
+          c.reward.gamma = get_number<double>(r.value(), rk, source, 0, 1e9);
+        else if (r.key() == "delta")
+          c.reward.delta = get_number<double>(r.value(), rk, source, 0, 1e6);
+        else if (r.key() == "epsilon")
+          c.reward.epsilon = get_number<double>(r.value(), rk, source, 0, 1e6);
+        else
+          fail(source, rk, "unknown key (known: alpha, n, beta, gamma, delta, epsilon)");
       }
     } else if (k == "obstacle") {
       if (!v.is_boolean()) fail(source, k, "must be true or false");
@@ -133,6 +145,8 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
       c.log_every = get_number<long>(v, k, source, 1, 1e10);
     } else if (k == "threads") {
       c.threads = get_number<int>(v, k, source, 1, 64);
+    } else if (k == "gemm_threads") {
+      c.gemm_threads = get_number<int>(v, k, source, 1, 64);
     } else if (k == "comment") {
       // free text, ignored
     } else {

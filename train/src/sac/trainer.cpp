@@ -1,5 +1,6 @@
 #include "evade/train/sac/trainer.hpp"
 
+#include <unistd.h>
 #include <Eigen/Core>
 #include <chrono>
 #include <cmath>
@@ -7,7 +8,6 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 
 #include "evade/train/sac/sac_checkpoint.hpp"
 
@@ -22,7 +22,8 @@ namespace {
 constexpr int kStatWindow = 50;  // the paper's log interval: the 50 most recent episodes
 constexpr uint64_t kCheckpointMagic = 0x3150434b45444156ull;  // "VADEKCP1"
 const char* kMetricsHeader =
-    "steps,episodes,updates,wall_time_s,steps_per_s,ep_return_mean,success_rate,ep_length_mean,collision_rate,"
+    "steps,episodes,updates,wall_time_s,steps_per_s,ep_return_mean,success_rate,ep_length_mean,"
+    "collision_rate,"
     "critic_loss,actor_loss,alpha,alpha_loss,mean_q\n";
 
 double now_s() {
@@ -33,7 +34,8 @@ void write_atomic(const std::string& path, const void* data, size_t size) {
   const std::string tmp = path + ".tmp";
   FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw std::runtime_error("cannot open '" + tmp + "' for writing");
-  const bool ok = std::fwrite(data, 1, size, f) == size && std::fflush(f) == 0 && fsync(fileno(f)) == 0;
+  const bool ok =
+      std::fwrite(data, 1, size, f) == size && std::fflush(f) == 0 && fsync(fileno(f)) == 0;
   std::fclose(f);
   if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());
@@ -72,7 +74,8 @@ VecEnvOptions venv_options(const TrainConfig& c) {
 }
 
 bool finite(const SacLosses& l) {
-  return std::isfinite(l.critic) && std::isfinite(l.actor) && std::isfinite(l.alpha_loss) && std::isfinite(l.alpha);
+  return std::isfinite(l.critic) && std::isfinite(l.actor) && std::isfinite(l.alpha_loss) &&
+         std::isfinite(l.alpha);
 }
 
 }  // namespace
@@ -89,7 +92,7 @@ Trainer::Trainer(TrainConfig config, std::string run_dir, std::shared_ptr<const 
       noise_rng_(Rng::stream(config_.seed, 0xE951)) {
   Rng init = Rng::stream(config_.seed, 0x1417);
   agent_ = SacAgent<float>(sac_options(config_), init);
-  Eigen::setNbThreads(config_.threads);
+  Eigen::setNbThreads(config_.gemm_threads);
   std::filesystem::create_directories(run_dir_);
   const std::string cfg = config_.to_json() + "\n";
   write_atomic(run_dir_ + "/config.json", cfg.data(), cfg.size());
@@ -122,10 +125,12 @@ void Trainer::save_state(BinaryWriter* w, bool full) const {
 }
 
 void Trainer::load_state(BinaryReader* r, bool full) {
-  if (r->get<uint64_t>() != kCheckpointMagic) throw std::runtime_error("not an evade checkpoint (bad magic)");
+  if (r->get<uint64_t>() != kCheckpointMagic)
+    throw std::runtime_error("not an evade checkpoint (bad magic)");
   if ((r->get<int>() == 1) != full) throw std::runtime_error("checkpoint kind mismatch");
+  // Compared after parsing, so keys added since the checkpoint was written take their defaults.
   const std::string cfg = r->get_string();
-  if (cfg != config_.to_json())
+  if (parse_train_config(cfg, "checkpoint config").to_json() != config_.to_json())
     throw std::runtime_error("checkpoint was written with a different config:\n" + cfg);
   steps_ = r->get<long>();
   updates_ = r->get<long>();
@@ -156,10 +161,11 @@ void Trainer::resume() {
   BinaryReader r(bytes.data(), bytes.size(), path);
   load_state(&r, have_full);
   if (!have_full) {
-    std::fprintf(stderr,
-                 "resume: %s has no replay buffer or environment state; refilling the buffer from the "
-                 "current policy (the run is no longer bit-identical to an uninterrupted one)\n",
-                 nets.c_str());
+    std::fprintf(
+        stderr,
+        "resume: %s has no replay buffer or environment state; refilling the buffer from the "
+        "current policy (the run is no longer bit-identical to an uninterrupted one)\n",
+        nets.c_str());
   }
   // Metrics rows written after the checkpoint would be duplicated: drop them.
   const std::string metrics = run_dir_ + "/metrics.csv";
@@ -238,9 +244,11 @@ void Trainer::log_row() {
   const double lc = loss_count_ ? static_cast<double>(loss_count_) : 1.0;
   const double elapsed = now_s() - session_start_;
   char row[512];
-  std::snprintf(row, sizeof row, "%ld,%ld,%ld,%.1f,%.1f,%.4f,%.4f,%.2f,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g\n", steps_,
-                episodes_, updates_, wall_time_s_ + elapsed, (steps_ - session_start_steps_) / std::max(elapsed, 1e-9),
-                ret / n, success / n, length / n, collision / n, sum_critic_ / lc, sum_actor_ / lc, last_alpha_,
+  std::snprintf(row, sizeof row,
+                "%ld,%ld,%ld,%.1f,%.1f,%.4f,%.4f,%.2f,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g\n", steps_,
+                episodes_, updates_, wall_time_s_ + elapsed,
+                (steps_ - session_start_steps_) / std::max(elapsed, 1e-9), ret / n, success / n,
+                length / n, collision / n, sum_critic_ / lc, sum_actor_ / lc, last_alpha_,
                 sum_alpha_loss_ / lc, sum_q_ / lc);
   std::ofstream f(path, std::ios::app);
   if (fresh) f << kMetricsHeader;
@@ -263,9 +271,12 @@ void Trainer::progress_line(bool force) {
     ret += e.episode_return;
   }
   const double n = recent_.empty() ? 1.0 : static_cast<double>(recent_.size());
-  std::fprintf(stderr, "%s[%s] %ld/%ld steps  %.0f steps/s  ETA %dh%02dm  success(50) %.0f%%  return(50) %.1f  alpha %.3g%s",
-               isatty(2) ? "\r" : "", config_.name.c_str(), steps_, config_.total_steps, rate, static_cast<int>(eta / 3600),
-               static_cast<int>(eta / 60) % 60, 100 * success / n, ret / n, last_alpha_, isatty(2) ? "   " : "\n");
+  std::fprintf(stderr,
+               "%s[%s] %ld/%ld steps  %.0f steps/s  ETA %dh%02dm  success(50) %.0f%%  return(50) "
+               "%.1f  alpha %.3g%s",
+               isatty(2) ? "\r" : "", config_.name.c_str(), steps_, config_.total_steps, rate,
+               static_cast<int>(eta / 3600), static_cast<int>(eta / 60) % 60, 100 * success / n,
+               ret / n, last_alpha_, isatty(2) ? "   " : "\n");
   std::fflush(stderr);
 }
 
@@ -280,11 +291,13 @@ void Trainer::run(const std::function<bool()>& stop) {
   while (steps_ < config_.total_steps) {
     std::copy(venv_.observations(), venv_.observations() + N * D, obs_before.begin());
     if (steps_ < config_.learning_starts) {
-      for (Eigen::Index k = 0; k < actions.size(); ++k) actions.data()[k] = static_cast<float>(action_rng_.uniform(-1, 1));
+      for (Eigen::Index k = 0; k < actions.size(); ++k)
+        actions.data()[k] = static_cast<float>(action_rng_.uniform(-1, 1));
     } else {
       std::copy(obs_before.begin(), obs_before.end(), obs_batch.data());
       if (config_.obs_norm) normalizer_.normalize(obs_batch.data(), N);
-      for (Eigen::Index k = 0; k < eps.size(); ++k) eps.data()[k] = static_cast<float>(action_rng_.normal());
+      for (Eigen::Index k = 0; k < eps.size(); ++k)
+        eps.data()[k] = static_cast<float>(action_rng_.normal());
       ActorPass<float> pass;
       agent_.actor_forward(obs_batch, eps, &pass);
       actions = pass.action;
@@ -312,13 +325,16 @@ void Trainer::run(const std::function<bool()>& stop) {
           normalizer_.normalize(batch.obs.data(), batch.obs.cols());
           normalizer_.normalize(batch.next_obs.data(), batch.next_obs.cols());
         }
-        for (Eigen::Index k = 0; k < eps_pi.size(); ++k) eps_pi.data()[k] = static_cast<float>(noise_rng_.normal());
-        for (Eigen::Index k = 0; k < eps_next.size(); ++k) eps_next.data()[k] = static_cast<float>(noise_rng_.normal());
+        for (Eigen::Index k = 0; k < eps_pi.size(); ++k)
+          eps_pi.data()[k] = static_cast<float>(noise_rng_.normal());
+        for (Eigen::Index k = 0; k < eps_next.size(); ++k)
+          eps_next.data()[k] = static_cast<float>(noise_rng_.normal());
         const SacLosses l = agent_.update(batch, eps_pi, eps_next);
         if (!finite(l))
           throw TrainingDiverged("non-finite loss at step " + std::to_string(steps_) + " (critic " +
-                                 std::to_string(l.critic) + ", actor " + std::to_string(l.actor) + ", alpha " +
-                                 std::to_string(l.alpha) + "); the last good checkpoint is kept");
+                                 std::to_string(l.critic) + ", actor " + std::to_string(l.actor) +
+                                 ", alpha " + std::to_string(l.alpha) +
+                                 "); the last good checkpoint is kept");
         ++updates_;
         sum_critic_ += l.critic;
         sum_actor_ += l.actor;

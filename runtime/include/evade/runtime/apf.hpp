@@ -51,18 +51,20 @@ struct ApfParamInfo {
   double upper;
   double hand_picked;
 };
+// clang-format off
 constexpr ApfParamInfo kApfParamInfo[kApfNumParams] = {
-    {"k_att", "1/s", 0.2, 30.0, 3.0},
-    {"v_max", "m/s", 0.05, 3.0, 1.0},
-    {"k_rep", "m^3/s", 1e-5, 0.1, 2e-3},
-    {"d0", "m", 0.01, 0.5, 0.15},
-    {"v_rep_max", "m/s", 0.05, 5.0, 1.5},
-    {"t_pred", "s", 0.001, 1.0, 0.1},
-    {"damping", "m", 0.002, 0.5, 0.05},
+    {"k_att",     "1/s",   0.2,   50.0, 5.0},
+    {"v_max",     "m/s",   0.05,  5.0,  1.5},
+    {"k_rep",     "m^3/s", 1e-6,  0.1,  5e-4},
+    {"d0",        "m",     0.01,  0.5,  0.1},
+    {"v_rep_max", "m/s",   0.05,  5.0,  2.0},
+    {"t_pred",    "s",     0.001, 1.0,  0.1},
+    {"damping",   "m",     0.002, 2.0,  0.05},
 };
+// clang-format on
 
 // Fixed constants of the formulation (not fitted).
-constexpr double kApfMinDistance = 0.005;      // [m]   floor of the look-ahead distance e_i
+constexpr double kApfMinDistance = 0.005;        // [m]   floor of the look-ahead distance e_i
 constexpr double kApfDistanceSmoothing = 0.005;  // [m]   width of that smooth floor
 constexpr double kApfApproachSmoothing = 0.05;   // [m/s] width of the smooth max(v . n, 0)
 
@@ -70,25 +72,39 @@ constexpr double kApfApproachSmoothing = 0.05;   // [m/s] width of the smooth ma
 template <class T>
 inline T& apf_param(ApfParams<T>& p, int i) {
   switch (i) {
-    case 0: return p.k_att;
-    case 1: return p.v_max;
-    case 2: return p.k_rep;
-    case 3: return p.d0;
-    case 4: return p.v_rep_max;
-    case 5: return p.t_pred;
-    default: return p.damping;
+    case 0:
+      return p.k_att;
+    case 1:
+      return p.v_max;
+    case 2:
+      return p.k_rep;
+    case 3:
+      return p.d0;
+    case 4:
+      return p.v_rep_max;
+    case 5:
+      return p.t_pred;
+    default:
+      return p.damping;
   }
 }
 template <class T>
 inline const T& apf_param(const ApfParams<T>& p, int i) {
   switch (i) {
-    case 0: return p.k_att;
-    case 1: return p.v_max;
-    case 2: return p.k_rep;
-    case 3: return p.d0;
-    case 4: return p.v_rep_max;
-    case 5: return p.t_pred;
-    default: return p.damping;
+    case 0:
+      return p.k_att;
+    case 1:
+      return p.v_max;
+    case 2:
+      return p.k_rep;
+    case 3:
+      return p.d0;
+    case 4:
+      return p.v_rep_max;
+    case 5:
+      return p.t_pred;
+    default:
+      return p.damping;
   }
 }
 
@@ -113,7 +129,8 @@ inline int apf_first_invalid_param(const ApfParams<T>& p) {
   for (int i = 0; i < kApfNumParams; ++i) {
     // Compared in T, so a double file value at a bound stays admissible after rounding to float.
     const T v = apf_param(p, i);
-    if (!(v >= T(kApfParamInfo[i].lower) && v <= T(kApfParamInfo[i].upper))) return i;  // NaN fails too
+    if (!(v >= T(kApfParamInfo[i].lower) && v <= T(kApfParamInfo[i].upper)))
+      return i;  // NaN fails too
   }
   return -1;
 }
@@ -121,14 +138,14 @@ inline int apf_first_invalid_param(const ApfParams<T>& p) {
 // Per-call details, for tests, logging and the supervisor. Filled only when requested.
 template <class T>
 struct ApfTerms {
-  Vec3<T> v_att;                                  // saturated attractive flange velocity [m/s]
-  T distance[ur5e::kNumReferencePoints];          // d_i [m]
+  Vec3<T> v_att;                                    // saturated attractive flange velocity [m/s]
+  T distance[ur5e::kNumReferencePoints];            // d_i [m]
   T lookahead_distance[ur5e::kNumReferencePoints];  // e_i [m]
-  T rep_speed[ur5e::kNumReferencePoints];         // softclip(m_i) [m/s]
-  T qdot_att[ur5e::kNumJoints];                   // J_flange^# v_att
-  T qdot_rep[ur5e::kNumJoints];                   // sum_i J_i^# v_rep_i
-  T min_distance;                                 // min_i d_i
-  int active_points;                              // points with e_i < d0
+  T rep_speed[ur5e::kNumReferencePoints];           // softclip(m_i) [m/s]
+  T qdot_att[ur5e::kNumJoints];                     // J_flange^# v_att
+  T qdot_rep[ur5e::kNumJoints];                     // sum_i J_i^# v_rep_i
+  T min_distance;                                   // min_i d_i
+  int active_points;                                // points with e_i < d0
 };
 
 namespace apf_detail {
@@ -172,8 +189,10 @@ inline void add_damped_pinv(const T J[3][ur5e::kNumJoints], const T& lambda2, co
       {c02, A[0][1] * A[2][0] - A[0][0] * A[2][1], A[0][0] * A[1][1] - A[0][1] * A[1][0]}};
   const T vv[3] = {v.x, v.y, v.z};
   T w[3];
-  for (int r = 0; r < 3; ++r) w[r] = ((inv[r][0] * vv[0] + inv[r][1] * vv[1]) + inv[r][2] * vv[2]) / det;
-  for (int j = 0; j < ur5e::kNumJoints; ++j) qdot[j] = qdot[j] + ((J[0][j] * w[0] + J[1][j] * w[1]) + J[2][j] * w[2]);
+  for (int r = 0; r < 3; ++r)
+    w[r] = ((inv[r][0] * vv[0] + inv[r][1] * vv[1]) + inv[r][2] * vv[2]) / det;
+  for (int j = 0; j < ur5e::kNumJoints; ++j)
+    qdot[j] = qdot[j] + ((J[0][j] * w[0] + J[1][j] * w[1]) + J[2][j] * w[2]);
 }
 
 }  // namespace apf_detail
@@ -184,9 +203,10 @@ inline void add_damped_pinv(const T J[3][ur5e::kNumJoints], const T& lambda2, co
 // supervisor checks them on the robot). No branch depends on anything but comparisons, so
 // ceres::Jet derivatives are exact wherever the function is differentiable.
 template <class T>
-inline void apf_joint_velocity(const ApfParams<T>& p, const T q[ur5e::kNumJoints], const T target[3],
-                               const T centre[3], const T& radius, const T velocity[3],
-                               T qdot[ur5e::kNumJoints], ApfTerms<T>* terms = nullptr) {
+inline void apf_joint_velocity(const ApfParams<T>& p, const T q[ur5e::kNumJoints],
+                               const T target[3], const T centre[3], const T& radius,
+                               const T velocity[3], T qdot[ur5e::kNumJoints],
+                               ApfTerms<T>* terms = nullptr) {
   using std::sqrt;
   FkResult<T> fk;
   forward_kinematics(q, &fk);
@@ -215,7 +235,8 @@ inline void apf_joint_velocity(const ApfParams<T>& p, const T q[ur5e::kNumJoints
     const Vec3<T> n = (T(1) / centre_dist) * rel;
     const T d = centre_dist - radius;
     const T approach = apf_detail::smooth_max(dot(vel, n), T(0), T(kApfApproachSmoothing));
-    const T e = apf_detail::smooth_max(d - p.t_pred * approach, T(kApfMinDistance), T(kApfDistanceSmoothing));
+    const T e = apf_detail::smooth_max(d - p.t_pred * approach, T(kApfMinDistance),
+                                       T(kApfDistanceSmoothing));
     T speed = T(0);
     if (e < p.d0) {
       const T inv_e = T(1) / e;
@@ -234,7 +255,8 @@ inline void apf_joint_velocity(const ApfParams<T>& p, const T q[ur5e::kNumJoints
   }
 
   const T limit = T(ur5e::kMaxJointSpeed);
-  for (int j = 0; j < ur5e::kNumJoints; ++j) qdot[j] = apf_detail::soft_clip(qdot_att[j] + qdot_rep[j], limit);
+  for (int j = 0; j < ur5e::kNumJoints; ++j)
+    qdot[j] = apf_detail::soft_clip(qdot_att[j] + qdot_rep[j], limit);
   if (terms) {
     terms->v_att = v_att;
     for (int j = 0; j < ur5e::kNumJoints; ++j) {

@@ -22,7 +22,8 @@ constexpr double kMaxJointSpeed = ur5e::kMaxJointSpeed;
 constexpr double kMaxJointAccel = ur5e::kMaxJointAccel;
 
 // Start pose q0 plus U(-kStartPoseNoise, kStartPoseNoise) per joint.
-constexpr double kStartPose[ur5e::kNumJoints] = {kPi - 0.6, -kPi / 2, kPi / 2, -kPi / 2, -kPi / 2, 0.0};
+constexpr double kStartPose[ur5e::kNumJoints] = {kPi - 0.6, -kPi / 2, kPi / 2,
+                                                 -kPi / 2,  -kPi / 2, 0.0};
 constexpr double kStartPoseNoise = 0.1;
 
 // Target: interaction zone, then reachability rules.
@@ -44,14 +45,14 @@ constexpr double kEllipseSemiAxis2 = 0.17;  // along e2
 constexpr double kHelixHeight = 0.1;        // peak to peak along e3
 constexpr double kHelixAxialRatio = 0.25;   // axial angular frequency = w / 4
 constexpr double kAngularSpeedMin = kPi, kAngularSpeedMax = 8 * kPi;
-constexpr double kStartClearance = 0.05;    // obstacle clear of every robot geometry at t = 0
+constexpr double kStartClearance = 0.05;  // obstacle clear of every robot geometry at t = 0
 
 // Perturbation and noise.
-constexpr double kPerturbationTau = 0.2;      // low-pass time constant [s]
-constexpr double kPerturbationStd = 0.01;     // stationary std per axis [m]
-constexpr double kObstacleObsNoise = 0.005;   // observed centre, per axis per step [m]
-constexpr double kJointObsNoise = 0.002;      // observed joint angles [rad]
-constexpr double kActionNoise = 0.02;         // executed action, before scaling
+constexpr double kPerturbationTau = 0.2;     // low-pass time constant [s]
+constexpr double kPerturbationStd = 0.01;    // stationary std per axis [m]
+constexpr double kObstacleObsNoise = 0.005;  // observed centre, per axis per step [m]
+constexpr double kJointObsNoise = 0.002;     // observed joint angles [rad]
+constexpr double kActionNoise = 0.02;        // executed action, before scaling
 
 // Episode.
 constexpr int kMaxSteps = 1500;

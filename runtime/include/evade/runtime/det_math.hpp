@@ -30,9 +30,9 @@ inline void det_sin_cos(float x, float* s, float* c) noexcept {
     return;
   }
   constexpr float kTwoOverPi = 0.636619772367581343f;
-  constexpr float kP1 = 1.5703125f;                   // 8 significant bits
-  constexpr float kP2 = 4.837512969970703125e-4f;     // 13 significant bits
-  constexpr float kP3 = 7.549789954891882e-8f;        // rest of pi/2
+  constexpr float kP1 = 1.5703125f;                // 8 significant bits
+  constexpr float kP2 = 4.837512969970703125e-4f;  // 13 significant bits
+  constexpr float kP3 = 7.549789954891882e-8f;     // rest of pi/2
   const float t = x * kTwoOverPi;
   // Round half away from zero; conversion truncates toward zero (well defined in range).
   const int32_t k = static_cast<int32_t>(t >= 0.0f ? t + 0.5f : t - 0.5f);
@@ -40,20 +40,36 @@ inline void det_sin_cos(float x, float* s, float* c) noexcept {
   const float r = ((x - kf * kP1) - kf * kP2) - kf * kP3;
   const float z = r * r;
   // sin(r) = r + r^3 (s1 + z (s2 + z s3)),  cos(r) = 1 - z/2 + z^2 (c1 + z (c2 + z c3))
-  const float sin_r = r + (r * z) * ((-1.6666654611e-1f) + z * (8.3321608736e-3f + z * (-1.9515295891e-4f)));
-  const float cos_r = (1.0f - 0.5f * z) +
-                      (z * z) * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
+  const float sin_r =
+      r + (r * z) * ((-1.6666654611e-1f) + z * (8.3321608736e-3f + z * (-1.9515295891e-4f)));
+  const float cos_r =
+      (1.0f - 0.5f * z) +
+      (z * z) * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
   switch (static_cast<uint32_t>(k) & 3u) {
-    case 0: *s = sin_r; *c = cos_r; break;
-    case 1: *s = cos_r; *c = -sin_r; break;
-    case 2: *s = -sin_r; *c = -cos_r; break;
-    default: *s = -cos_r; *c = sin_r; break;
+    case 0:
+      *s = sin_r;
+      *c = cos_r;
+      break;
+    case 1:
+      *s = cos_r;
+      *c = -sin_r;
+      break;
+    case 2:
+      *s = -sin_r;
+      *c = -cos_r;
+      break;
+    default:
+      *s = -cos_r;
+      *c = sin_r;
+      break;
   }
 }
 
 // Generic sin/cos used by the templated kinematics: float takes the deterministic path above,
 // other scalars (double, ceres::Jet) use their own sin/cos found by argument-dependent lookup.
-inline void sin_cos(float x, float* s, float* c) noexcept { det_sin_cos(x, s, c); }
+inline void sin_cos(float x, float* s, float* c) noexcept {
+  det_sin_cos(x, s, c);
+}
 
 template <class T>
 inline void sin_cos(const T& x, T* s, T* c) {

@@ -30,13 +30,13 @@ template <class T>
 inline void dh_step(const Frame<T>& prev, const ur5e::DhRow& dh, const T& s, const T& c,
                     Frame<T>* next) {
   const Vec3<T> x0 = axis(prev, 0), y0 = axis(prev, 1), z0 = axis(prev, 2);
-  const Vec3<T> x = c * x0 + s * y0;      // Rz(q): x
-  const Vec3<T> y = c * y0 - s * x0;      //        y
-  Vec3<T> y_new = y, z_new = z0;          // alpha = 0
-  if (dh.sin_alpha == 1) {                // alpha = +pi/2: y <- z0, z <- -y
+  const Vec3<T> x = c * x0 + s * y0;  // Rz(q): x
+  const Vec3<T> y = c * y0 - s * x0;  //        y
+  Vec3<T> y_new = y, z_new = z0;      // alpha = 0
+  if (dh.sin_alpha == 1) {            // alpha = +pi/2: y <- z0, z <- -y
     y_new = z0;
     z_new = T(-1) * y;
-  } else if (dh.sin_alpha == -1) {        // alpha = -pi/2: y <- -z0, z <- y
+  } else if (dh.sin_alpha == -1) {  // alpha = -pi/2: y <- -z0, z <- y
     y_new = T(-1) * z0;
     z_new = y;
   }

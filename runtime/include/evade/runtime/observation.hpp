@@ -38,7 +38,8 @@ struct ObsState {
 };
 
 inline void obs_state_reset(ObsState* s) {
-  for (int i = 0; i < kVelocityWindow; ++i) s->centre_history[i][0] = s->centre_history[i][1] = s->centre_history[i][2] = 0.0f;
+  for (int i = 0; i < kVelocityWindow; ++i)
+    s->centre_history[i][0] = s->centre_history[i][1] = s->centre_history[i][2] = 0.0f;
   s->history_len = 0;
   s->history_head = kVelocityWindow - 1;
   for (int j = 0; j < kActionDim; ++j) s->prev_action[j] = 0.0f;

@@ -16,8 +16,9 @@ struct ObsLayoutInfo {
   int dim;
 };
 
-// paper (20): q[6], target - ee[3], reference-point distances to the obstacle surface[10], radius[1].
-// rich (32): paper + obstacle centre - ee[3] + obstacle velocity estimate[3] + previous action[6].
+// paper (20): q[6], target - ee[3], reference-point distances to the obstacle surface[10],
+// radius[1]. rich (32): paper + obstacle centre - ee[3] + obstacle velocity estimate[3] + previous
+// action[6].
 constexpr int kPaperObsDim = ur5e::kNumJoints + 3 + ur5e::kNumReferencePoints + 1;
 constexpr int kRichObsDim = kPaperObsDim + 3 + 3 + ur5e::kNumJoints;
 constexpr int kMaxObsDim = kRichObsDim;

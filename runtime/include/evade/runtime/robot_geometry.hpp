@@ -33,7 +33,8 @@ inline T obstacle_clearance(const Segment<T> seg[ur5e::kNumCapsules], const Vec3
                             const T& radius, int* closest_capsule = nullptr) {
   T best = T(1e9);
   for (int k = 0; k < ur5e::kNumCapsules; ++k) {
-    const T d = point_segment_distance(centre, seg[k].a, seg[k].b) - T(ur5e::kCapsules[k].radius) - radius;
+    const T d =
+        point_segment_distance(centre, seg[k].a, seg[k].b) - T(ur5e::kCapsules[k].radius) - radius;
     if (d < best) {
       best = d;
       if (closest_capsule) *closest_capsule = k;

@@ -26,8 +26,8 @@ struct DhRow {
 };
 
 constexpr DhRow kDh[kNumJoints] = {
-    {0.1625, 0.0, kPi / 2, 0, 1},   {0.0, -0.425, 0.0, 1, 0},        {0.0, -0.3922, 0.0, 1, 0},
-    {0.1333, 0.0, kPi / 2, 0, 1},   {0.0997, 0.0, -kPi / 2, 0, -1},  {0.0996, 0.0, 0.0, 1, 0},
+    {0.1625, 0.0, kPi / 2, 0, 1}, {0.0, -0.425, 0.0, 1, 0},       {0.0, -0.3922, 0.0, 1, 0},
+    {0.1333, 0.0, kPi / 2, 0, 1}, {0.0997, 0.0, -kPi / 2, 0, -1}, {0.0996, 0.0, 0.0, 1, 0},
 };
 
 // Inertial data per moving link (index 0 = link 1). Masses and centres of mass (in frame i) are the
@@ -44,7 +44,8 @@ constexpr double kLinkInertia[kNumJoints][3] = {
 
 // Limits. Position limits are the UR5e's +-360 deg; speed/acceleration are the benchmark's command
 // limits (|qdot| <= pi rad/s, |qddot| <= 40 rad/s^2); torques are the UR5e's rated joint torques.
-constexpr double kJointLower[kNumJoints] = {-2 * kPi, -2 * kPi, -2 * kPi, -2 * kPi, -2 * kPi, -2 * kPi};
+constexpr double kJointLower[kNumJoints] = {-2 * kPi, -2 * kPi, -2 * kPi,
+                                            -2 * kPi, -2 * kPi, -2 * kPi};
 constexpr double kJointUpper[kNumJoints] = {2 * kPi, 2 * kPi, 2 * kPi, 2 * kPi, 2 * kPi, 2 * kPi};
 constexpr double kMaxJointSpeed = kPi;
 constexpr double kMaxJointAccel = 40.0;

@@ -22,7 +22,8 @@ class BinaryWriter {
   }
   template <class T>
   void put_array(const T* data, size_t n) {
-    static_assert(std::is_trivially_copyable<T>::value, "put_array() takes trivially copyable values");
+    static_assert(std::is_trivially_copyable<T>::value,
+                  "put_array() takes trivially copyable values");
     put<uint64_t>(n);
     const auto* p = reinterpret_cast<const uint8_t*>(data);
     bytes_.insert(bytes_.end(), p, p + n * sizeof(T));
@@ -45,7 +46,8 @@ class BinaryReader {
   // Overwrites *out (for types without a default constructor).
   template <class T>
   void get_into(T* out) {
-    static_assert(std::is_trivially_copyable<T>::value, "get_into() takes trivially copyable values");
+    static_assert(std::is_trivially_copyable<T>::value,
+                  "get_into() takes trivially copyable values");
     copy_out(out, sizeof(T));
   }
   template <class T>
@@ -85,8 +87,8 @@ class BinaryReader {
  private:
   void copy_out(void* out, size_t n) {
     if (n > size_ - pos_)
-      throw std::runtime_error(source_ + ": truncated at offset " + std::to_string(pos_) + " (need " +
-                               std::to_string(n) + " bytes)");
+      throw std::runtime_error(source_ + ": truncated at offset " + std::to_string(pos_) +
+                               " (need " + std::to_string(n) + " bytes)");
     std::memcpy(out, data_ + pos_, n);
     pos_ += n;
   }

@@ -30,9 +30,12 @@ enum class Outcome {
 // "timeout".
 const char* outcome_name(Outcome outcome);
 inline bool is_collision(Outcome o) {
-  return o == Outcome::kCollisionObstacle || o == Outcome::kCollisionSelf || o == Outcome::kCollisionFloor;
+  return o == Outcome::kCollisionObstacle || o == Outcome::kCollisionSelf ||
+         o == Outcome::kCollisionFloor;
 }
-inline bool is_failure(Outcome o) { return o == Outcome::kBoundary || o == Outcome::kTimeout; }
+inline bool is_failure(Outcome o) {
+  return o == Outcome::kBoundary || o == Outcome::kTimeout;
+}
 
 // Paper eq. 3: alpha (1 - d)^(2n+1) every step; + beta (T - t) + gamma on success;
 // - delta (T - t) on collision; - epsilon (T - t) on boundary violation. Training configuration.
@@ -46,11 +49,11 @@ struct RewardWeights {
 };
 
 struct EnvOptions {
-  bool obstacle = true;           // false: the obstacle is parked far away (reachability checks)
+  bool obstacle = true;  // false: the obstacle is parked far away (reachability checks)
   bool observation_noise = true;
   bool action_noise = true;
   RewardWeights reward;
-  bool record = false;            // keep a per-step trajectory (evade eval --record)
+  bool record = false;  // keep a per-step trajectory (evade eval --record)
 };
 
 // One recorded control step (true state after the step).

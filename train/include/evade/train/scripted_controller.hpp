@@ -8,9 +8,9 @@
 namespace evade {
 
 struct ScriptedControllerOptions {
-  double gain = 4.0;             // [1/s] Cartesian P gain on the target error
-  double max_speed = 1.0;        // [m/s] flange speed cap
-  double damping = 0.05;         // [m] damped least-squares lambda
+  double gain = 4.0;       // [1/s] Cartesian P gain on the target error
+  double max_speed = 1.0;  // [m/s] flange speed cap
+  double damping = 0.05;   // [m] damped least-squares lambda
 };
 
 class ScriptedController : public Controller {

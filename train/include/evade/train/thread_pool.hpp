@@ -37,8 +37,8 @@ class ThreadPool {
   const std::function<void(int, int)>* job_ = nullptr;
   int job_size_ = 0;
   std::vector<std::atomic<int>> claimed_;  // per item: 0 free, 1 taken
-  std::atomic<int> finished_{0};       // helpers done with the current generation
-  std::atomic<unsigned> generation_{0};  // bumped once per job
+  std::atomic<int> finished_{0};           // helpers done with the current generation
+  std::atomic<unsigned> generation_{0};    // bumped once per job
   bool stop_ = false;
   std::exception_ptr error_;
 };

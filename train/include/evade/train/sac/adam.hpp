@@ -37,8 +37,10 @@ class Adam {
     const S step_size = S(options_.lr) / bc1, sqrt_bc2 = std::sqrt(bc2), eps = S(options_.eps);
     for (size_t i = 0; i < net->layers.size(); ++i) {
       Linear<S>& l = net->layers[i];
-      update(l.W.data(), l.gW.data(), mW_[i].data(), vW_[i].data(), l.W.size(), b1, b2, step_size, sqrt_bc2, eps);
-      update(l.b.data(), l.gb.data(), mb_[i].data(), vb_[i].data(), l.b.size(), b1, b2, step_size, sqrt_bc2, eps);
+      update(l.W.data(), l.gW.data(), mW_[i].data(), vW_[i].data(), l.W.size(), b1, b2, step_size,
+             sqrt_bc2, eps);
+      update(l.b.data(), l.gb.data(), mb_[i].data(), vb_[i].data(), l.b.size(), b1, b2, step_size,
+             sqrt_bc2, eps);
     }
   }
 
@@ -56,7 +58,8 @@ class Adam {
   long& t() { return t_; }
 
  private:
-  static void update(S* p, const S* g, S* m, S* v, Eigen::Index n, S b1, S b2, S step_size, S sqrt_bc2, S eps) {
+  static void update(S* p, const S* g, S* m, S* v, Eigen::Index n, S b1, S b2, S step_size,
+                     S sqrt_bc2, S eps) {
     for (Eigen::Index k = 0; k < n; ++k) {
       m[k] = b1 * m[k] + (S(1) - b1) * g[k];
       v[k] = b2 * v[k] + (S(1) - b2) * g[k] * g[k];

@@ -50,8 +50,10 @@ class Mlp {
   void init_pytorch_default(Rng& rng) {
     for (Linear<S>& l : layers) {
       const double bound = 1.0 / std::sqrt(static_cast<double>(l.W.cols()));
-      for (Eigen::Index k = 0; k < l.W.size(); ++k) l.W.data()[k] = static_cast<S>(rng.uniform(-bound, bound));
-      for (Eigen::Index k = 0; k < l.b.size(); ++k) l.b[k] = static_cast<S>(rng.uniform(-bound, bound));
+      for (Eigen::Index k = 0; k < l.W.size(); ++k)
+        l.W.data()[k] = static_cast<S>(rng.uniform(-bound, bound));
+      for (Eigen::Index k = 0; k < l.b.size(); ++k)
+        l.b[k] = static_cast<S>(rng.uniform(-bound, bound));
     }
   }
 

@@ -15,7 +15,8 @@ namespace evade::sac {
 class ObsNormalizer {
  public:
   ObsNormalizer() = default;
-  ObsNormalizer(int dim, double eps, double clip) : mean_(dim, 0.0), var_(dim, 1.0), eps_(eps), clip_(clip) {}
+  ObsNormalizer(int dim, double eps, double clip)
+      : mean_(dim, 0.0), var_(dim, 1.0), eps_(eps), clip_(clip) {}
 
   // Folds in `n` observations (row-major [n][dim]) with the parallel-variance update.
   void update(const float* obs, int n) {
@@ -25,7 +26,8 @@ class ObsNormalizer {
       for (int i = 0; i < dim; ++i) bm[i] += obs[k * dim + i];
     for (int i = 0; i < dim; ++i) bm[i] /= n;
     for (int k = 0; k < n; ++k)
-      for (int i = 0; i < dim; ++i) bv[i] += (obs[k * dim + i] - bm[i]) * (obs[k * dim + i] - bm[i]);
+      for (int i = 0; i < dim; ++i)
+        bv[i] += (obs[k * dim + i] - bm[i]) * (obs[k * dim + i] - bm[i]);
     for (int i = 0; i < dim; ++i) bv[i] /= n;
     const double total = count_ + n;
     for (int i = 0; i < dim; ++i) {

@@ -15,9 +15,14 @@ namespace evade::sac {
 class ReplayBuffer {
  public:
   ReplayBuffer(long capacity, int obs_dim, int act_dim)
-      : capacity_(capacity), obs_dim_(obs_dim), act_dim_(act_dim),
-        obs_(static_cast<size_t>(capacity) * obs_dim), next_obs_(obs_.size()),
-        act_(static_cast<size_t>(capacity) * act_dim), reward_(capacity), done_(capacity) {}
+      : capacity_(capacity),
+        obs_dim_(obs_dim),
+        act_dim_(act_dim),
+        obs_(static_cast<size_t>(capacity) * obs_dim),
+        next_obs_(obs_.size()),
+        act_(static_cast<size_t>(capacity) * act_dim),
+        reward_(capacity),
+        done_(capacity) {}
 
   void add(const float* obs, const float* act, float reward, const float* next_obs, bool terminal) {
     const size_t i = static_cast<size_t>(head_);
@@ -43,7 +48,8 @@ class ReplayBuffer {
     for (int k = 0; k < batch; ++k) {
       const size_t i = static_cast<size_t>(rng.below(static_cast<uint64_t>(size_)));
       std::copy(&obs_[i * obs_dim_], &obs_[(i + 1) * obs_dim_], out->obs.col(k).data());
-      std::copy(&next_obs_[i * obs_dim_], &next_obs_[(i + 1) * obs_dim_], out->next_obs.col(k).data());
+      std::copy(&next_obs_[i * obs_dim_], &next_obs_[(i + 1) * obs_dim_],
+                out->next_obs.col(k).data());
       std::copy(&act_[i * act_dim_], &act_[(i + 1) * act_dim_], out->act.col(k).data());
       out->reward[k] = reward_[i];
       out->done[k] = done_[i];
@@ -63,7 +69,8 @@ class ReplayBuffer {
     w->put_array(done_.data(), n);
   }
   void load(BinaryReader* r) {
-    if (r->get<long>() != capacity_) throw std::runtime_error("checkpoint: replay buffer capacity differs from the config");
+    if (r->get<long>() != capacity_)
+      throw std::runtime_error("checkpoint: replay buffer capacity differs from the config");
     head_ = r->get<long>();
     size_ = r->get<long>();
     if (size_ < 0 || size_ > capacity_ || head_ < 0 || head_ >= capacity_)

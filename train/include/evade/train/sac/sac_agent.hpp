@@ -50,8 +50,8 @@ struct SacLosses {
 // Outputs of one actor pass (kept for the backward pass).
 template <class S>
 struct ActorPass {
-  Mat<S> head;      // [2 act x B]: mu rows then raw log_std rows
-  Mat<S> log_std;   // clamped
+  Mat<S> head;     // [2 act x B]: mu rows then raw log_std rows
+  Mat<S> log_std;  // clamped
   Mat<S> std;
   Mat<S> eps;
   Mat<S> action;    // tanh(u)
@@ -93,7 +93,8 @@ class SacAgent {
   void actor_forward(const Mat<S>& obs, const Mat<S>& eps, ActorPass<S>* p) {
     const int A = options.act_dim;
     p->head = actor_head.forward(actor_latent.forward(obs));
-    p->log_std = p->head.bottomRows(A).cwiseMax(S(options.log_std_min)).cwiseMin(S(options.log_std_max));
+    p->log_std =
+        p->head.bottomRows(A).cwiseMax(S(options.log_std_min)).cwiseMin(S(options.log_std_max));
     p->std = p->log_std.array().exp();
     p->eps = eps;
     const Mat<S> u = p->head.topRows(A) + (p->std.array() * eps.array()).matrix();
@@ -140,7 +141,9 @@ class SacAgent {
     const Mat<S> tq1 = q1_target.forward(x_next_);
     const Mat<S> tq2 = q2_target.forward(x_next_);
     const Vec<S> next_v = (tq1.cwiseMin(tq2).transpose() - S(alpha) * next.log_prob);
-    const Vec<S> y = b.reward + (S(options.gamma) * (Vec<S>::Ones(B) - b.done).array() * next_v.array()).matrix();
+    const Vec<S> y =
+        b.reward +
+        (S(options.gamma) * (Vec<S>::Ones(B) - b.done).array() * next_v.array()).matrix();
 
     // Critic step: 0.5 * sum_i mean((Q_i - y)^2).
     x_data_.resize(D + A, B);
@@ -170,7 +173,8 @@ class SacAgent {
     for (Eigen::Index k = 0; k < B; ++k) {
       const bool first = p1(0, k) <= p2(0, k);  // torch.min picks the first on ties
       (first ? g1 : g2)(0, k) = -inv_b;
-      actor_loss += alpha * static_cast<double>(pi.log_prob[k]) - static_cast<double>(first ? p1(0, k) : p2(0, k));
+      actor_loss += alpha * static_cast<double>(pi.log_prob[k]) -
+                    static_cast<double>(first ? p1(0, k) : p2(0, k));
     }
     out.actor = actor_loss / static_cast<double>(B);
     Mat<S> dx1, dx2;
@@ -179,7 +183,8 @@ class SacAgent {
     const Mat<S> da = dx1.bottomRows(A) + dx2.bottomRows(A);
 
     const Mat<S> one_minus_a2 = (S(1) - pi.action.array().square()).matrix();
-    const Mat<S> g = (S(2) * pi.action.array() * one_minus_a2.array() / (one_minus_a2.array() + S(options.tanh_eps)));
+    const Mat<S> g = (S(2) * pi.action.array() * one_minus_a2.array() /
+                      (one_minus_a2.array() + S(options.tanh_eps)));
     const S alpha_b = S(alpha) * inv_b;
     const Mat<S> du = (da.array() * one_minus_a2.array() + alpha_b * g.array()).matrix();
     Mat<S> dhead(2 * A, B);
@@ -187,7 +192,8 @@ class SacAgent {
     const Mat<S> raw = pi.head.bottomRows(A);
     for (Eigen::Index k = 0; k < B; ++k) {
       for (int j = 0; j < A; ++j) {
-        const bool clamped = raw(j, k) < S(options.log_std_min) || raw(j, k) > S(options.log_std_max);
+        const bool clamped =
+            raw(j, k) < S(options.log_std_min) || raw(j, k) > S(options.log_std_max);
         dhead(A + j, k) = clamped ? S(0) : du(j, k) * pi.std(j, k) * pi.eps(j, k) - alpha_b;
       }
     }

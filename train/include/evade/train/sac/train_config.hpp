@@ -14,19 +14,19 @@ namespace evade::sac {
 
 struct TrainConfig {
   std::string name = "run";
-  uint64_t seed = 1;               // training seeds must stay below the evaluation base 1e9
+  uint64_t seed = 1;  // training seeds must stay below the evaluation base 1e9
   Dataset dataset = Dataset::kCombined;
   ObsLayout obs_layout = ObsLayout::kPaper;
   int num_envs = 10;
-  long total_steps = 3000000;      // environment steps (all environments together)
+  long total_steps = 3000000;  // environment steps (all environments together)
   std::vector<int> hidden = {512, 256};
   long buffer_size = 1000000;
-  long learning_starts = 10000;    // uniform random actions before this many steps
+  long learning_starts = 10000;  // uniform random actions before this many steps
   int batch_size = 256;
   double gamma = 0.99;
   double tau = 0.005;
   double lr = 3e-4;
-  int gradient_steps = 1;          // per vector step (num_envs environment steps)
+  int gradient_steps = 1;  // per vector step (num_envs environment steps)
   double target_entropy = -6.0;
   double init_log_alpha = 0.0;
   bool obs_norm = false;
@@ -34,7 +34,8 @@ struct TrainConfig {
   bool obstacle = true;            // false: obstacle parked far away (reaching-only sanity runs)
   long checkpoint_every = 100000;  // environment steps
   long log_every = 5000;           // environment steps between metrics rows
-  int threads = 2;                 // environment workers and Eigen GEMM threads
+  int threads = 2;                 // environment workers
+  int gemm_threads = 1;            // OpenMP threads for Eigen's GEMMs in the update (1 = serial)
 
   std::string to_json() const;
 };

@@ -74,7 +74,7 @@ class Trainer {
   ObsNormalizer normalizer_;
   Rng action_rng_, replay_rng_, noise_rng_;
   long steps_ = 0, updates_ = 0, episodes_ = 0;
-  double wall_time_s_ = 0;  // accumulated over resumes
+  double wall_time_s_ = 0;          // accumulated over resumes
   std::deque<EpisodeStat> recent_;  // last 50 episodes (the paper's log interval)
   // Means of the losses since the last metrics row.
   double sum_critic_ = 0, sum_actor_ = 0, sum_alpha_loss_ = 0, sum_q_ = 0;

@@ -1,0 +1,46 @@
+# evade_add_policy(TARGET <target> MODEL <file.safetensors> [NAME <identifier>])
+#
+# Generates the inference code of a policy model file at build time with evade-codegen and makes
+# <target> a static library of it, linking evade::runtime. Code includes "<NAME>.hpp" (and, in
+# tests, "<NAME>_golden.hpp"); everything is in namespace <NAME>. NAME defaults to <target>.
+# The code is regenerated whenever the model file or the generator changes. Works in the evade
+# tree and, after find_package(evade), in any other project (docs/codegen.md).
+function(evade_add_policy)
+  cmake_parse_arguments(PARSE_ARGV 0 ARG "" "TARGET;MODEL;NAME" "")
+  if(ARG_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "evade_add_policy: unexpected arguments: ${ARG_UNPARSED_ARGUMENTS}")
+  endif()
+  if(NOT ARG_TARGET OR NOT ARG_MODEL)
+    message(FATAL_ERROR "evade_add_policy: TARGET and MODEL are required")
+  endif()
+  if(NOT ARG_NAME)
+    set(ARG_NAME ${ARG_TARGET})
+  endif()
+  # evade-codegen checks the name fully (keywords, reserved names); this catches typos early.
+  if(NOT ARG_NAME MATCHES "^[A-Za-z][A-Za-z0-9_]*$")
+    message(FATAL_ERROR "evade_add_policy: NAME '${ARG_NAME}' is not a C++ identifier "
+                        "(give NAME when the target name is not one)")
+  endif()
+  if(NOT TARGET evade::evade-codegen)
+    message(FATAL_ERROR "evade_add_policy: the evade::evade-codegen target is missing "
+                        "(call find_package(evade) first)")
+  endif()
+
+  get_filename_component(model "${ARG_MODEL}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+  set(dir "${CMAKE_CURRENT_BINARY_DIR}/evade_policy/${ARG_TARGET}")
+  set(outputs "${dir}/${ARG_NAME}.hpp" "${dir}/${ARG_NAME}.cpp" "${dir}/${ARG_NAME}_golden.hpp")
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND "${CMAKE_COMMAND}" -E make_directory "${dir}"
+    COMMAND "$<TARGET_FILE:evade::evade-codegen>" "${model}" --name "${ARG_NAME}" --out "${dir}"
+    DEPENDS "${model}" evade::evade-codegen
+    COMMENT "evade-codegen: ${ARG_NAME} from ${ARG_MODEL}"
+    VERBATIM)
+
+  add_library(${ARG_TARGET} STATIC "${dir}/${ARG_NAME}.cpp" "${dir}/${ARG_NAME}.hpp")
+  target_include_directories(${ARG_TARGET} PUBLIC "$<BUILD_INTERFACE:${dir}>")
+  target_link_libraries(${ARG_TARGET} PUBLIC evade::runtime)
+  target_compile_features(${ARG_TARGET} PUBLIC cxx_std_17)
+  set_target_properties(${ARG_TARGET} PROPERTIES EVADE_POLICY_NAME "${ARG_NAME}"
+                                                 EVADE_POLICY_DIR "${dir}")
+endfunction()

@@ -1,0 +1,93 @@
+// libFuzzer target for the generator path: bytes -> parse_safetensors -> generate_sources.
+// No input may crash, hang or read out of bounds; refusals are ModelFileError or CodegenError,
+// any other exception escapes and is reported as a crash. For every accepted model, the sources
+// must be printable ASCII without line splices, and the weight arrays must hold exactly the
+// model's values (parsed back from the hexfloat literals) in panel layout.
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "evade/codegen/generate.hpp"
+#include "evade/codegen/hexfloat.hpp"
+#include "evade/model_file/policy_model.hpp"
+#include "evade/model_file/safetensors.hpp"
+#include "evade/runtime/policy_kernels.hpp"
+
+namespace {
+
+void require(bool ok) {
+  if (!ok) std::abort();
+}
+
+void check_text(const std::string& text) {
+  for (size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    require(c == '\n' || (c >= 0x20 && c <= 0x7e));
+    require(!(c == '\\' && i + 1 < text.size() && text[i + 1] == '\n'));
+  }
+}
+
+// The values of "static const float <name>[...] = { ... };" in the source, in order.
+std::vector<float> array_values(const std::string& source, const std::string& name) {
+  const size_t start = source.find("static const float " + name + "[");
+  require(start != std::string::npos);
+  const size_t open = source.find("{\n", start);
+  const size_t close = source.find("\n};", open);
+  require(open != std::string::npos && close != std::string::npos);
+  std::vector<float> values;
+  for (size_t at = open; at < close;) {
+    const size_t lit = source.find("0x", at);
+    if (lit == std::string::npos || lit > close) break;
+    const size_t begin = lit > 0 && source[lit - 1] == '-' ? lit - 1 : lit;
+    char* end = nullptr;
+    values.push_back(std::strtof(source.c_str() + begin, &end));
+    at = static_cast<size_t>(end - source.c_str());
+  }
+  return values;
+}
+
+void check_panels(const std::string& source, const std::string& name, const std::vector<float>& w,
+                  int out, int in) {
+  const std::vector<float> values = array_values(source, name);
+  require(values.size() == w.size());
+  for (int j = 0; j < out; ++j)
+    for (int i = 0; i < in; ++i)
+      require(evade::float_bits(
+                  values[static_cast<size_t>(evade::policy_panel_index(in, out, i, j))]) ==
+              evade::float_bits(w[static_cast<size_t>(j) * in + i]));
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  evade::SafetensorsFile file;
+  try {
+    file = evade::parse_safetensors(data, size, "fuzz");
+  } catch (const evade::ModelFileError&) {
+    return 0;
+  }
+  evade::GeneratedSources sources;
+  try {
+    sources =
+        evade::generate_sources(file, "fuzz", "fuzz.safetensors", "fuzz_policy",
+                                {"evade-codegen", "fuzz.safetensors", "--name", "fuzz_policy"});
+  } catch (const evade::ModelFileError&) {
+    return 0;
+  } catch (const evade::CodegenError&) {
+    return 0;
+  }
+  check_text(sources.header);
+  check_text(sources.source);
+  check_text(sources.golden);
+  const evade::PolicyModel model = evade::policy_from_safetensors(file, "fuzz");
+  int in = model.obs_dim;
+  for (size_t k = 0; k < model.hidden.size(); ++k) {
+    check_panels(sources.source, "kLayer" + std::to_string(k) + "Weights", model.weights[k],
+                 model.hidden[k], in);
+    in = model.hidden[k];
+  }
+  check_panels(sources.source, "kMuWeights", model.mu_w, model.act_dim, in);
+  return 0;
+}

@@ -1,0 +1,40 @@
+// The code generator: model file in, NAME.hpp / NAME.cpp / NAME_golden.hpp out.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "evade/codegen/emit_sources.hpp"
+#include "evade/model_file/safetensors.hpp"
+
+namespace evade {
+
+// Refusals that are not about the model file's contents (those are ModelFileError): a bad
+// --name, an unusable --out, a model the generator will not turn into code.
+struct CodegenError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Generated code is compiled, so its size is bounded: about 17 bytes of source per parameter.
+constexpr long kMaxGeneratedParameters = 1L << 22;  // 4.2 M weights, ~70 MB of source
+constexpr int kMaxGeneratedHiddenLayers = 16;
+
+struct CodegenOptions {
+  std::string model_path;
+  std::string name;
+  std::string out_dir;
+  std::vector<std::string> command;  // argv, for the "regenerate with" comment
+};
+
+// Validates the name and the parsed file (source names it in messages) and returns the sources.
+GeneratedSources generate_sources(const SafetensorsFile& file, const std::string& source,
+                                  const std::string& model_file_name, const std::string& name,
+                                  const std::vector<std::string>& command);
+
+// Everything evade-codegen does: checks, reads, generates, and writes the three files into
+// out_dir all or nothing. Returns their paths. Throws CodegenError, ModelFileError or
+// OutputFileError; nothing is written then.
+std::vector<std::string> run_codegen(const CodegenOptions& options);
+
+}  // namespace evade

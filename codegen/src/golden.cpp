@@ -1,0 +1,119 @@
+// Golden inputs are drawn from SplitMix64 in double and rounded to float once, so they are the
+// same on every platform; outputs come from the reference evaluator (strict FP, like all code that
+// evaluates the canonical arithmetic).
+#include "evade/runtime/strict_fp.hpp"
+EVADE_STRICT_FP_FILE
+
+#include "evade/codegen/golden.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace evade {
+namespace {
+
+constexpr uint64_t kGoldenSeed = 0x65766164652d6731ull;  // "evade-g1"
+constexpr int kUniformCases = 8;
+
+class SplitMix64 {
+ public:
+  explicit SplitMix64(uint64_t seed) : state_(seed) {}
+  uint64_t next() {
+    uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  double unit() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+  double uniform(double lo, double hi) { return lo + (hi - lo) * unit(); }
+
+ private:
+  uint64_t state_;
+};
+
+std::vector<float> uniform_vector(SplitMix64& rng, int n, double lo, double hi) {
+  std::vector<float> v(static_cast<size_t>(n));
+  for (float& x : v) x = static_cast<float>(rng.uniform(lo, hi));
+  return v;
+}
+
+}  // namespace
+
+std::vector<RawInputs> golden_step_inputs() {
+  SplitMix64 rng(kGoldenSeed ^ 0x5354455053ull);  // "STEPS"
+  // Start near the benchmark's start pose, drift every joint slowly (as a servo would).
+  double q[ur5e::kNumJoints], dq[ur5e::kNumJoints];
+  for (int j = 0; j < ur5e::kNumJoints; ++j) {
+    q[j] = spec::kStartPose[j] + rng.uniform(-0.1, 0.1);
+    dq[j] = rng.uniform(-0.02, 0.02);
+  }
+  double target[3], centre[3], velocity[3];
+  for (int a = 0; a < 3; ++a) {
+    target[a] = rng.uniform(spec::kZoneLo[a], spec::kZoneHi[a]);
+    centre[a] = rng.uniform(spec::kZoneLo[a], spec::kZoneHi[a]);
+    velocity[a] = rng.uniform(-1.5, 1.5) * spec::kControlDt;  // m per step
+  }
+  const double radius = rng.uniform(spec::kObstacleRadiusMin, spec::kObstacleRadiusMax);
+  std::vector<RawInputs> steps(kGoldenSteps);
+  for (int k = 0; k < kGoldenSteps; ++k) {
+    RawInputs& in = steps[static_cast<size_t>(k)];
+    for (int j = 0; j < ur5e::kNumJoints; ++j)
+      in.q[j] = static_cast<float>(q[j] + k * dq[j] + rng.uniform(-0.002, 0.002));
+    for (int a = 0; a < 3; ++a) {
+      in.target[a] = static_cast<float>(target[a]);
+      in.obstacle_centre[a] =
+          static_cast<float>(centre[a] + k * velocity[a] + rng.uniform(-0.005, 0.005));
+    }
+    in.obstacle_radius = static_cast<float>(radius);
+  }
+  steps.back().q[2] = std::numeric_limits<float>::quiet_NaN();  // a failed sensor
+  return steps;
+}
+
+GoldenSet make_golden_set(const PreparedPolicy& policy) {
+  const PolicyView& view = policy.view();
+  const int n = view.obs_dim;
+  GoldenSet g;
+
+  // Controller steps first: their observations are realistic network inputs.
+  g.step_inputs = golden_step_inputs();
+  std::vector<std::vector<float>> realistic;
+  ObsState state;
+  obs_state_reset(&state);
+  std::vector<float> scratch(static_cast<size_t>(policy.scratch_floats()));
+  for (size_t k = 0; k < g.step_inputs.size(); ++k) {
+    std::vector<float> obs(static_cast<size_t>(n)), qdot(static_cast<size_t>(view.act_dim));
+    FkResult<float> fk;
+    policy_controller_step(view, g.step_inputs[k], &state, obs.data(), &fk, scratch.data(),
+                           qdot.data());
+    g.step_qdot.push_back(qdot);
+    if (k % 10 == 9) realistic.push_back(obs);
+  }
+
+  SplitMix64 rng(kGoldenSeed);
+  std::vector<std::vector<float>>& cases = g.policy_obs;
+  cases.push_back(std::vector<float>(static_cast<size_t>(n), 0.0f));
+  for (size_t k = 0; k + 1 < realistic.size(); ++k) cases.push_back(realistic[k]);
+  for (int k = 0; k < kUniformCases; ++k) cases.push_back(uniform_vector(rng, n, -1.0, 1.0));
+  for (int k = 0; k < kUniformCases; ++k) cases.push_back(uniform_vector(rng, n, -4.0, 4.0));
+  std::vector<float> large = uniform_vector(rng, n, -1.0, 1.0);
+  for (float& x : large) x = x < 0.0f ? -1000.0f : 1000.0f;
+  cases.push_back(large);
+  std::vector<float> tiny(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i)
+    tiny[static_cast<size_t>(i)] = i % 3 == 0 ? -0.0f : (i % 3 == 1 ? 1e-30f : -1e-41f);
+  cases.push_back(tiny);
+  std::vector<float> with_nan = uniform_vector(rng, n, -1.0, 1.0);
+  with_nan[static_cast<size_t>(n / 2)] = std::numeric_limits<float>::quiet_NaN();
+  cases.push_back(with_nan);
+
+  for (const std::vector<float>& obs : cases) {
+    std::vector<float> action(static_cast<size_t>(view.act_dim));
+    policy_eval(view, obs.data(), action.data(), scratch.data());
+    g.policy_action.push_back(action);
+  }
+  return g;
+}
+
+}  // namespace evade

@@ -1,0 +1,47 @@
+// evade-codegen: turns a policy model file into fixed-size, heap-free, bit-exact C++.
+//   evade-codegen MODEL.safetensors --name NAME --out DIR
+// writes DIR/NAME.hpp, DIR/NAME.cpp and DIR/NAME_golden.hpp (docs/codegen.md). Any error (bad
+// arguments, a refused model file, an unwritable directory) prints "evade-codegen: error: ..."
+// and exits with status 2, leaving no output file behind.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "evade/codegen/emit_sources.hpp"
+#include "evade/codegen/generate.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"evade-codegen: generate bit-exact C++ inference code from a policy model file"};
+  evade::CodegenOptions options;
+  app.add_option("model", options.model_path, "Model file (policy.safetensors)")->required();
+  app.add_option("--name", options.name,
+                 "C++ identifier: the namespace and the file names of the generated code")
+      ->required();
+  app.add_option("--out", options.out_dir, "Existing directory to write the files into")
+      ->required();
+  app.set_version_flag("--version", std::string("evade-codegen ") + evade::kGeneratorVersion);
+  options.command.assign(argv, argv + argc);
+  options.command[0] = "evade-codegen";
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "evade-codegen: error: %s\n(run evade-codegen --help for usage)\n",
+                 e.what());
+    return 2;
+  }
+  try {
+    for (const std::string& path : evade::run_codegen(options))
+      std::printf("wrote %s\n", path.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "evade-codegen: error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

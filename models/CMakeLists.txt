@@ -1,0 +1,11 @@
+# The shipped policy (models/policy.safetensors), generated and compiled in every build.
+# Until training lands it is a seeded random placeholder with the real shapes:
+#   evade-model random --layout paper --hidden 512,256 --seed 1 --out models/policy.safetensors
+evade_add_policy(TARGET evade_shipped_policy MODEL policy.safetensors)
+evade_warnings(evade_shipped_policy)
+# In this tree the shipped policy is host code (tests, evade-bench): compile it for the same CPU as
+# the host side it is benchmarked against. Bit-exactness does not depend on it (the cross-compiler
+# matrix, scripts/bitexact_matrix.sh, checks -march=x86-64 and -march=native alike).
+if(EVADE_HOST_NATIVE)
+  target_compile_options(evade_shipped_policy PRIVATE -march=native)
+endif()

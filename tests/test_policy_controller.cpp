@@ -1,0 +1,95 @@
+// `evade eval --controller policy:FILE`: the PolicyController (reference evaluator) gives the
+// generated controller_step's bits, refuses unusable files clearly, and runs in the evaluator.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "codegen_test_util.hpp"
+#include "evade/train/controller.hpp"
+#include "evade/train/policy_controller.hpp"
+#include "evade_shipped_policy.hpp"
+
+namespace {
+
+const std::string kShipped = EVADE_SOURCE_DIR "/models/policy.safetensors";
+
+TEST(PolicyController, MatchesTheGeneratedControllerStep) {
+  const evade::ControllerFactory factory = evade::make_controller_factory("policy:" + kShipped);
+  std::unique_ptr<evade::Controller> controller = factory();
+  auto* policy = dynamic_cast<evade::PolicyController*>(controller.get());
+  ASSERT_NE(policy, nullptr);
+  auto* state = new evade_shipped_policy::State;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  int differing = 0;
+  for (int episode = 0; episode < 3; ++episode) {
+    controller->reset();
+    evade_shipped_policy::reset(state);
+    evade::RawInputs in{};
+    for (float& q : in.q) q = 1.5f * u(rng);
+    for (int a = 0; a < 3; ++a) {
+      in.target[a] = 0.5f * u(rng);
+      in.obstacle_centre[a] = 0.5f * u(rng);
+    }
+    in.obstacle_radius = 0.05f;
+    for (int k = 0; k < 200; ++k) {
+      for (float& q : in.q) q += 0.01f * u(rng);
+      double qdot[6];
+      float expected[6];
+      controller->step(in, qdot);
+      evade_shipped_policy::controller_step(in, state, expected);
+      if (std::memcmp(policy->last_qdot(), expected, sizeof expected) != 0) ++differing;
+      for (int j = 0; j < 6; ++j) EXPECT_EQ(qdot[j], static_cast<double>(expected[j]));
+    }
+  }
+  delete state;
+  EXPECT_EQ(differing, 0);
+}
+
+TEST(PolicyController, RefusesUnusableModelFiles) {
+  codegen_test::ScratchDir dir;
+  const std::string truncated = dir.file("t.safetensors");
+  codegen_test::write_bytes(truncated, {8, 0, 0, 0, 0, 0, 0, 0, '{'});
+  const struct {
+    std::string spec;
+    const char* message;
+  } cases[] = {
+      {"policy", "needs a model file"},
+      {"policy:", "needs a model file"},
+      {"policy:" + dir.file("absent.safetensors"), "cannot open"},
+      {"policy:" + truncated, "truncated"},
+      {"policy:" + dir.path(), "not a regular file"},
+  };
+  for (const auto& c : cases) {
+    try {
+      evade::make_controller_factory(c.spec);
+      ADD_FAILURE() << c.spec << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos)
+          << c.spec << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find("controller 'policy'"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(PolicyController, EvadeEvalRunsTheShippedModel) {
+  codegen_test::ScratchDir dir;
+  const codegen_test::RunResult r =
+      codegen_test::run(std::string(EVADE_BIN_DIR) + "/evade eval --controller policy:" + kShipped +
+                            " --dataset 1d --seeds 1 --episodes 3 --threads 1",
+                        dir.file("log.txt"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("Success Rate"), std::string::npos) << r.output;
+  const codegen_test::RunResult bad = codegen_test::run(
+      std::string(EVADE_BIN_DIR) + "/evade eval --controller policy:" + dir.file("absent") +
+          " --dataset 1d",
+      dir.file("log.txt"));
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("cannot open"), std::string::npos) << bad.output;
+}
+
+}  // namespace
