@@ -163,7 +163,8 @@ ApfSolveResult solve_apf_rollouts(const std::vector<ApfRolloutEpisode>& episodes
   }
   ceres::Problem problem;
   problem.AddResidualBlock(
-      new ceres::AutoDiffCostFunction<RolloutBatchResidual, ceres::DYNAMIC, kApfNumParams>(functor, total),
+      new ceres::AutoDiffCostFunction<RolloutBatchResidual, ceres::DYNAMIC, kApfNumParams>(functor,
+                                                                                           total),
       nullptr, x);
   set_log_bounds(&problem, x);
   return solve(&problem, x, options, t0);
@@ -253,7 +254,8 @@ std::vector<ApfParams<double>> apf_fit_starts(const ApfFitOptions& o,
   for (int c = 0; c < count; ++c) {
     ApfParams<double> p = hand;
     if (c == 0) {
-      candidates.push_back({o.screen > 0 ? apf_rollout_stats(episodes, o.cost, p, &pool).cost : 0.0, p});
+      candidates.push_back(
+          {o.screen > 0 ? apf_rollout_stats(episodes, o.cost, p, &pool).cost : 0.0, p});
       continue;
     }
     for (int i = 0; i < kApfNumParams; ++i) {
@@ -265,7 +267,8 @@ std::vector<ApfParams<double>> apf_fit_starts(const ApfFitOptions& o,
       }
       apf_param(p, i) = clip_to_range(std::exp(rng.uniform(lo, hi)), i);
     }
-    candidates.push_back({o.screen > 0 ? apf_rollout_stats(episodes, o.cost, p, &pool).cost : 0.0, p});
+    candidates.push_back(
+        {o.screen > 0 ? apf_rollout_stats(episodes, o.cost, p, &pool).cost : 0.0, p});
   }
   // Lowest rollout cost first (stable: ties keep the draw order); without screening, draw order.
   std::stable_sort(candidates.begin(), candidates.end(),

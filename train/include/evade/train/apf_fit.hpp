@@ -2,12 +2,14 @@
 //
 // Task fit (fit_apf): nonlinear least squares over the seven parameters in log space (positivity
 // for free, admissible ranges as Ceres bounds), residuals from differentiable kinematic rollouts
-// of training episodes (apf_rollout.hpp: goal distance over time + smooth clearance barrier),
+// of training episodes (apf_rollout.hpp: saturated time-to-reach and contact residuals),
 // derivatives by automatic differentiation (ceres::Jet through the templated APF, kinematics and
-// capsule geometry). Several starts; each fitted start is validated once in the MuJoCo evaluator
-// on held-out seeds, and the best validation success rate (ties: fewer collisions, then lower
-// fit cost) picks the final parameters. Deterministic for a seed: single-threaded Ceres,
-// starts drawn from the project's Rng, a thread-count-independent evaluator.
+// capsule geometry). Several starts, screened from random candidates by the rollout cost; each
+// fitted start is validated once in the MuJoCo evaluator on held-out seeds, and the best
+// validation success rate (ties: fewer collisions, then lower fit cost) picks the final
+// parameters. Deterministic for a seed and any thread count: single-threaded Ceres, rollouts
+// writing disjoint residual slices, starts drawn from the project's Rng, a thread-count-
+// independent evaluator.
 //
 // Imitation fit (fit_apf_imitation): least squares between the APF's command and recorded
 // commands on recorded inputs (distilling another controller, or recovering the parameters of
@@ -45,7 +47,7 @@ struct ApfSolveOptions {
   // Threads for the rollouts (one residual block, each episode its own slice: the result does
   // not depend on it); Ceres itself runs single-threaded.
   int threads = 1;
-  bool verbose = false;            // Ceres' per-iteration log on stdout
+  bool verbose = false;  // Ceres' per-iteration log on stdout
 };
 
 struct ApfSolveResult {
@@ -107,7 +109,7 @@ struct ApfFitOptions {
   uint64_t validation_seed_base = kApfValidationSeedBase;
   int validation_seeds = 2;
   int validation_episodes = 100;
-  int threads = 1;  // rollout and evaluator threads (results do not depend on it)
+  int threads = 1;       // rollout and evaluator threads (results do not depend on it)
   bool progress = true;  // one line per start on stderr
 };
 
