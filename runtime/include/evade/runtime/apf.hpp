@@ -19,7 +19,7 @@
 // moving toward, i.e. the influence region stretches along the obstacle's velocity.
 #pragma once
 
-#include <cmath>
+#include <cmath>  // std::sqrt only (IEEE-754 correctly rounded, allowed in the bit-exact path)
 
 #include "evade/runtime/kinematics.hpp"
 #include "evade/runtime/strict_fp.hpp"

@@ -8,7 +8,7 @@
 // [-4 pi, 4 pi]: see kDetSinCosMaxError (asserted by tests/test_det_math.cpp).
 #pragma once
 
-#include <cmath>
+#include <cmath>  // std::sin/cos for the double and Jet overloads only; float never calls libm
 #include <cstdint>
 #include <limits>
 

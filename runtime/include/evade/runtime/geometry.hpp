@@ -2,7 +2,7 @@
 // Segment-segment follows Ericson, "Real-Time Collision Detection", sec. 5.1.9.
 #pragma once
 
-#include <cmath>
+#include <cmath>  // std::sqrt only (IEEE-754 correctly rounded, allowed in the bit-exact path)
 
 #include "evade/runtime/strict_fp.hpp"
 #include "evade/runtime/vec3.hpp"

@@ -5,7 +5,7 @@
 // same bits in training and on the robot. Heap-free; the caller owns ObsState.
 #pragma once
 
-#include <cmath>
+#include <cmath>  // std::sqrt only (IEEE-754 correctly rounded, allowed in the bit-exact path)
 
 #include "evade/runtime/kinematics.hpp"
 #include "evade/runtime/observation_layout.hpp"

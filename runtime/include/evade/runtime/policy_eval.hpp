@@ -11,7 +11,7 @@
 // normalisation), every action is NaN: ReLU would otherwise turn it into a plausible command.
 #pragma once
 
-#include <cmath>
+#include <cmath>  // std::sqrt only (IEEE-754 correctly rounded, allowed in the bit-exact path)
 #include <limits>
 
 #include "evade/runtime/det_tanh.hpp"

@@ -19,7 +19,6 @@
 // (non-finite state is reset). Heap-free, exception-free, float; the caller owns the state.
 #pragma once
 
-#include <cmath>
 #include <cstdint>
 
 #include "evade/runtime/apf.hpp"
