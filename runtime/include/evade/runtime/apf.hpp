@@ -90,22 +90,7 @@ inline T& apf_param(ApfParams<T>& p, int i) {
 }
 template <class T>
 inline const T& apf_param(const ApfParams<T>& p, int i) {
-  switch (i) {
-    case 0:
-      return p.k_att;
-    case 1:
-      return p.v_max;
-    case 2:
-      return p.k_rep;
-    case 3:
-      return p.d0;
-    case 4:
-      return p.v_rep_max;
-    case 5:
-      return p.t_pred;
-    default:
-      return p.damping;
-  }
+  return apf_param(const_cast<ApfParams<T>&>(p), i);  // same mapping; nothing is modified
 }
 
 template <class T>
