@@ -36,6 +36,7 @@ if(EVADE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+add_subdirectory(firmware)  # after train and tests: it adds the SIL controller to evade_train
 if(EVADE_BUILD_BENCH AND EVADE_BUILD_TRAIN)
   add_subdirectory(bench)
 endif()

@@ -28,6 +28,20 @@ def load(path):
     return {k: col(k) for k in rows[0].keys()}
 
 
+def draw_episode(ax, d, title, legend=False):
+    """One recorded episode on a 3D axis: obstacle path, end-effector path, target."""
+    ax.plot(d["obstacle_x"], d["obstacle_y"], d["obstacle_z"], color="red", lw=1, label="obstacle")
+    ax.plot(d["ee_x"], d["ee_y"], d["ee_z"], color="green", lw=2, label="end effector")
+    ax.scatter(d["target_x"][:1], d["target_y"][:1], d["target_z"][:1], color="gold", s=80, label="target")
+    ax.scatter(d["obstacle_x"][-1:], d["obstacle_y"][-1:], d["obstacle_z"][-1:], color="black", s=40)
+    ax.set_title(title, fontsize=9)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    if legend:
+        ax.legend(fontsize=7, loc="upper left")
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
@@ -44,17 +58,8 @@ def main():
     for i, (t, name) in enumerate(chosen):
         d = load(os.path.join(record_dir, name))
         ax = fig.add_subplot(1, len(chosen), i + 1, projection="3d")
-        ax.plot(d["obstacle_x"], d["obstacle_y"], d["obstacle_z"], color="red", lw=1, label="obstacle")
-        ax.plot(d["ee_x"], d["ee_y"], d["ee_z"], color="green", lw=2, label="end effector")
-        ax.scatter(d["target_x"][:1], d["target_y"][:1], d["target_z"][:1], color="gold", s=80, label="target")
-        ax.scatter(d["obstacle_x"][-1:], d["obstacle_y"][-1:], d["obstacle_z"][-1:], color="black", s=40)
         outcome = name.rsplit("_", 1)[-1].removesuffix(".csv")
-        ax.set_title(f"{t}\n({outcome}, {len(d['step']) - 1} steps)", fontsize=9)
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
-        ax.set_zlabel("z [m]")
-        if i == 0:
-            ax.legend(fontsize=7, loc="upper left")
+        draw_episode(ax, d, f"{t}\n({outcome}, {len(d['step']) - 1} steps)", legend=i == 0)
     fig.subplots_adjust(left=0.02, right=0.98, top=0.88, bottom=0.05, wspace=0.15)
     tmp = out + ".tmp.png"
     fig.savefig(tmp, dpi=110)

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 
 #include "evade/train/sac/adam.hpp"
@@ -171,6 +172,195 @@ std::vector<double> cat(const std::vector<double>& a, const std::vector<double>&
   std::vector<double> r = a;
   r.insert(r.end(), b.begin(), b.end());
   return r;
+}
+
+// Actor head [mu; raw log_std] for one observation, written out with scalar loops.
+std::vector<double> head_scalar(const SacAgent<double>& ag, const std::vector<double>& obs) {
+  std::vector<double> a = obs;
+  for (const Linear<double>& l : ag.actor_latent.layers) {
+    std::vector<double> z(l.W.rows());
+    for (int r = 0; r < l.W.rows(); ++r) {
+      double s = l.b[r];
+      for (int c = 0; c < l.W.cols(); ++c) s += l.W(r, c) * a[c];
+      z[r] = std::fmax(s, 0.0);
+    }
+    a = z;
+  }
+  std::vector<double> head;
+  mlp_scalar(ag.actor_head, a, &head);
+  return head;
+}
+
+TEST(SacBehaviourCloning, LossAndGradientMatchTheGaussianLikelihood) {
+  Rng rng(31);
+  SacOptions o;
+  o.obs_dim = 3;
+  o.act_dim = 2;
+  o.hidden = {6, 5};
+  SacAgent<double> agent(o, rng);
+  const SacAgent<double> before = agent;
+  const int B = 4;
+  const MatD obs = random_matrix(3, B, rng);
+  MatD act(2, B);
+  for (Eigen::Index k = 0; k < act.size(); ++k) act.data()[k] = rng.uniform(-0.9, 0.9);
+  act(0, 1) = 1.0;  // saturated demonstration: clipped to 0.995 before atanh
+  const double loss = agent.bc_update(obs, act);
+
+  // Negative log-likelihood of atanh(a) under N(mu, sigma), written out per sample.
+  auto nll = [&](const SacAgent<double>& a) {
+    double l = 0;
+    for (int k = 0; k < B; ++k) {
+      const std::vector<double> head = head_scalar(a, {obs(0, k), obs(1, k), obs(2, k)});
+      for (int j = 0; j < 2; ++j) {
+        const double u = std::atanh(std::clamp(act(j, k), -0.995, 0.995));
+        const double ls = std::clamp(head[2 + j], -20.0, 2.0);
+        l += 0.5 * (u - head[j]) * (u - head[j]) / std::exp(2 * ls) + ls;
+      }
+    }
+    return l / B;
+  };
+  EXPECT_NEAR(loss, nll(before), 1e-12);
+  SacAgent<double> probe = before;
+  const double h = 1e-6;
+  double worst = 0;
+  for (int net = 0; net < 2; ++net) {
+    Mlp<double>& m = net == 0 ? probe.actor_latent : probe.actor_head;
+    Mlp<double> grads = net == 0 ? agent.actor_latent : agent.actor_head;
+    std::vector<double> numeric, analytic;
+    for_each_param(m, [&](double& p, double) {
+      const double keep = p;
+      p = keep + h;
+      const double lp = nll(probe);
+      p = keep - h;
+      const double lm = nll(probe);
+      p = keep;
+      numeric.push_back((lp - lm) / (2 * h));
+    });
+    for_each_param(grads, [&](double&, double g) { analytic.push_back(g); });
+    ASSERT_EQ(numeric.size(), analytic.size());
+    for (size_t i = 0; i < numeric.size(); ++i)
+      worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
+  }
+  EXPECT_LT(worst, 1e-7);
+  EXPECT_NE(agent.actor_head.layers[0].W, before.actor_head.layers[0].W);
+  // Critics and the entropy coefficient are not touched.
+  EXPECT_EQ(agent.q1.layers[0].W, before.q1.layers[0].W);
+  EXPECT_EQ(agent.log_alpha, before.log_alpha);
+
+  // Repeated on the same data, the likelihood rises and the deterministic action moves toward
+  // the demonstrations. (Not all the way: the Gaussian likelihood may rather widen sigma on a
+  // sample than fit its mean, the known pitfall of this loss; see docs/sac.md.)
+  auto mean_error = [&](SacAgent<double>& ag) {
+    return (ag.deterministic_action(obs) - act.cwiseMin(0.995)).cwiseAbs().mean();
+  };
+  const double error_before = mean_error(agent), loss_before = agent.bc_update(obs, act);
+  double loss_after = 0;
+  for (int it = 0; it < 3000; ++it) loss_after = agent.bc_update(obs, act);
+  const double error_after = mean_error(agent);
+  std::printf("cloning 3000 steps: loss %.3f -> %.3f, mean |a - demo| %.3f -> %.3f\n", loss_before,
+              loss_after, error_before, error_after);
+  EXPECT_LT(loss_after, loss_before - 3.0);
+  EXPECT_LT(error_after, 0.7 * error_before);
+}
+
+TEST(SacUpdate, CriticOnlyStepLeavesActorAndEntropyAlone) {
+  Rng rng(41);
+  SacOptions o;
+  o.obs_dim = 3;
+  o.act_dim = 2;
+  o.hidden = {6};
+  SacAgent<double> agent(o, rng);
+  const SacAgent<double> before = agent;
+  SacBatch<double> b;
+  b.obs = random_matrix(3, 4, rng);
+  b.next_obs = random_matrix(3, 4, rng);
+  b.act = random_matrix(2, 4, rng, 0.5);
+  b.reward = VecD::Ones(4);
+  b.done = VecD::Zero(4);
+  const MatD eps_pi = random_matrix(2, 4, rng), eps_next = random_matrix(2, 4, rng);
+  SacAgent<double> full = before;
+  const SacLosses lf = full.update(b, eps_pi, eps_next);
+  const SacLosses lc = agent.update(b, eps_pi, eps_next, /*train_actor=*/false);
+  EXPECT_EQ(lc.critic, lf.critic);
+  EXPECT_EQ(agent.q1.layers[0].W, full.q1.layers[0].W);  // same critic step as the full update
+  EXPECT_EQ(agent.q2_target.layers[0].W, full.q2_target.layers[0].W);
+  EXPECT_NE(agent.q1.layers[0].W, before.q1.layers[0].W);
+  EXPECT_EQ(agent.actor_latent.layers[0].W, before.actor_latent.layers[0].W);
+  EXPECT_EQ(agent.actor_head.layers[0].W, before.actor_head.layers[0].W);
+  EXPECT_EQ(agent.log_alpha, before.log_alpha);
+  EXPECT_NE(full.log_alpha, before.log_alpha);
+}
+
+// The TD3+BC-style term: with demonstrations, the actor's gradient gains exactly
+// bc_weight * mean|min Q| times the gradient of the cloning loss on them.
+TEST(SacUpdate, CloningTermAddsItsScaledGradientToTheActor) {
+  Rng rng(51);
+  SacOptions o;
+  o.obs_dim = 3;
+  o.act_dim = 2;
+  o.hidden = {6, 5};
+  const SacAgent<double> before(o, rng);
+  SacBatch<double> b, demo;
+  b.obs = random_matrix(3, 4, rng);
+  b.next_obs = random_matrix(3, 4, rng);
+  b.act = random_matrix(2, 4, rng, 0.5);
+  b.reward = random_matrix(4, 1, rng);
+  b.done = VecD::Zero(4);
+  demo.obs = random_matrix(3, 3, rng);
+  demo.act = random_matrix(2, 3, rng, 0.5);
+  const MatD eps_pi = random_matrix(2, 4, rng), eps_next = random_matrix(2, 4, rng);
+  SacAgent<double> plain = before, cloned = before;
+  const double w = 0.7;
+  plain.update(b, eps_pi, eps_next);
+  const SacLosses l = cloned.update(b, eps_pi, eps_next, true, &demo, w);
+
+  double mean_abs_q = 0;  // through the updated critics, at the sampled actions
+  for (int k = 0; k < 4; ++k) {
+    const std::vector<double> s = {b.obs(0, k), b.obs(1, k), b.obs(2, k)};
+    std::vector<double> act;
+    double logp;
+    actor_scalar(before, s, {eps_pi(0, k), eps_pi(1, k)}, &act, &logp);
+    mean_abs_q +=
+        std::fabs(std::fmin(mlp_scalar(plain.q1, cat(s, act)), mlp_scalar(plain.q2, cat(s, act))));
+  }
+  const double lambda = w * mean_abs_q / 4;
+  auto nll = [&](const SacAgent<double>& a) {
+    double sum = 0;
+    for (int k = 0; k < 3; ++k) {
+      const std::vector<double> head =
+          head_scalar(a, {demo.obs(0, k), demo.obs(1, k), demo.obs(2, k)});
+      for (int j = 0; j < 2; ++j) {
+        const double u = std::atanh(demo.act(j, k)), ls = std::clamp(head[2 + j], -20.0, 2.0);
+        sum += 0.5 * (u - head[j]) * (u - head[j]) / std::exp(2 * ls) + ls;
+      }
+    }
+    return sum / 3;
+  };
+  EXPECT_NEAR(l.bc, nll(before), 1e-12);
+  SacAgent<double> probe = before;
+  const double h = 1e-6;
+  double worst = 0;
+  for (int net = 0; net < 2; ++net) {
+    Mlp<double>& m = net == 0 ? probe.actor_latent : probe.actor_head;
+    Mlp<double> gp = net == 0 ? plain.actor_latent : plain.actor_head;
+    Mlp<double> gc = net == 0 ? cloned.actor_latent : cloned.actor_head;
+    std::vector<double> numeric, with, without;
+    for_each_param(m, [&](double& p, double) {
+      const double keep = p;
+      p = keep + h;
+      const double lp = nll(probe);
+      p = keep - h;
+      const double lm = nll(probe);
+      p = keep;
+      numeric.push_back(lambda * (lp - lm) / (2 * h));
+    });
+    for_each_param(gp, [&](double&, double g) { without.push_back(g); });
+    for_each_param(gc, [&](double&, double g) { with.push_back(g); });
+    for (size_t i = 0; i < numeric.size(); ++i)
+      worst = std::fmax(worst, std::fabs(with[i] - without[i] - numeric[i]));
+  }
+  EXPECT_LT(worst, 1e-7);
+  EXPECT_EQ(cloned.q1.layers[0].W, plain.q1.layers[0].W);  // the critic step is unchanged
 }
 
 TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {

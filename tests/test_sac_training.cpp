@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "evade/model_file/policy_model.hpp"
+#include "evade/train/evaluator.hpp"
 #include "evade/train/sac/replay_buffer.hpp"
 #include "evade/train/sac/sac_agent.hpp"
 #include "evade/train/sac/trainer.hpp"
@@ -213,6 +214,75 @@ TEST(SacTrainer, DivergenceStopsAndKeepsTheLastGoodCheckpoint) {
   EXPECT_EQ(again.steps(), 600);
 }
 
+// Demonstrations: the warm-up phase is driven by the demonstrator (here the scripted servo on
+// an obstacle-free scene, which reaches almost always, where uniform actions never do), and the
+// behaviour-cloned actor reaches too.
+TEST(SacTrainer, DemonstrationsDriveTheWarmupAndAreCloned) {
+  const std::string root = testing::TempDir() + "/evade_demo_test";
+  std::filesystem::remove_all(root);
+  auto model = SimModel::load();
+  TrainConfig c = tiny_config();
+  c.hidden = {64, 64};
+  c.obstacle = false;
+  c.obs_norm = false;
+  c.learning_starts = 20000;
+  c.total_steps = 20002;
+  c.buffer_size = 30000;
+  c.batch_size = 128;
+  c.demo_controller = "scripted";
+  c.demo_noise = 0.05;
+  c.bc_updates = 4000;
+  c.critic_warmup_updates = 10;
+  c.bc_weight = 0.1;
+  Trainer demo(c, root + "/demo", model);
+  demo.run();
+  EXPECT_EQ(demo.updates(), 4000 + 10 + 2);  // + the normal updates at steps 20000 and 20002
+  int reached = 0;
+  for (const EpisodeStat& e : demo.recent_episodes()) reached += e.outcome == Outcome::kSuccess;
+  ASSERT_GE(demo.recent_episodes().size(), 20u);
+  EXPECT_GE(reached, static_cast<int>(0.9 * demo.recent_episodes().size()));
+
+  TrainConfig u = c;
+  u.demo_controller.clear();
+  u.bc_updates = u.critic_warmup_updates = 0;
+  u.bc_weight = 0;
+  Trainer uniform(u, root + "/uniform", model);
+  uniform.run();
+  for (const EpisodeStat& e : uniform.recent_episodes()) EXPECT_NE(e.outcome, Outcome::kSuccess);
+
+  EvalOptions eo;
+  eo.seeds = 1;
+  eo.episodes = 20;
+  eo.env.obstacle = false;
+  const EvalReport r =
+      evaluate(make_controller_factory("policy:" + root + "/demo/policy.safetensors"), eo, model);
+  EXPECT_GE(r.success.mean, 80.0) << "behaviour-cloned scripted servo";
+}
+
+TEST(TrainConfig, DemonstrationKeysAreChecked) {
+  EXPECT_THROW(parse_train_config("{\"bc_updates\": 10}", "cfg.json"), std::runtime_error);
+  EXPECT_THROW(parse_train_config("{\"bc_weight\": 1}", "cfg.json"), std::runtime_error);
+  EXPECT_THROW(parse_train_config("{\"reward_scale\": 0}", "cfg.json"), std::runtime_error);
+  try {
+    parse_train_config("{\"critic_warmup_updates\": 10}", "cfg.json");
+    ADD_FAILURE();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'critic_warmup_updates': needs demonstrations"),
+              std::string::npos)
+        << e.what();
+  }
+  TrainConfig c = parse_train_config("{\"demo_controller\": \"apf:/no/such.json\"}", "cfg.json");
+  c.num_envs = 1;
+  c.threads = 1;
+  try {
+    Trainer t(c, testing::TempDir() + "/evade_bad_demo", SimModel::load());
+    ADD_FAILURE() << "accepted a missing demonstrator file";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'demo_controller'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/no/such.json"), std::string::npos) << e.what();
+  }
+}
+
 TEST(TrainConfig, RefusesBadFilesWithKeyInMessage) {
   struct Case {
     const char* json;
@@ -244,7 +314,8 @@ TEST(TrainConfig, RefusesBadFilesWithKeyInMessage) {
 }
 
 TEST(TrainConfig, ShippedConfigsParse) {
-  for (const char* name : {"smoke.json", "paper.json", "rich.json"}) {
+  for (const char* name :
+       {"smoke.json", "paper.json", "rich.json", "paper_demo.json", "rich_demo.json"}) {
     const std::string path = std::string(EVADE_SOURCE_DIR) + "/configs/" + name;
     EXPECT_NO_THROW(load_train_config(path)) << path;
   }

@@ -44,6 +44,12 @@ std::string TrainConfig::to_json() const {
   j["hidden"] = hidden;
   j["buffer_size"] = buffer_size;
   j["learning_starts"] = learning_starts;
+  j["demo_controller"] = demo_controller;
+  j["demo_noise"] = demo_noise;
+  j["bc_updates"] = bc_updates;
+  j["critic_warmup_updates"] = critic_warmup_updates;
+  j["bc_weight"] = bc_weight;
+  j["reward_scale"] = reward_scale;
   j["batch_size"] = batch_size;
   j["gamma"] = gamma;
   j["tau"] = tau;
@@ -100,6 +106,19 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
       c.buffer_size = get_number<long>(v, k, source, 1000, 5e7);
     } else if (k == "learning_starts") {
       c.learning_starts = get_number<long>(v, k, source, 0, 1e9);
+    } else if (k == "demo_controller") {
+      if (!v.is_string()) fail(source, k, "must be a controller spec string, e.g. \"apf:FILE\"");
+      c.demo_controller = v.get<std::string>();
+    } else if (k == "demo_noise") {
+      c.demo_noise = get_number<double>(v, k, source, 0, 10);
+    } else if (k == "bc_updates") {
+      c.bc_updates = get_number<long>(v, k, source, 0, 1e8);
+    } else if (k == "critic_warmup_updates") {
+      c.critic_warmup_updates = get_number<long>(v, k, source, 0, 1e8);
+    } else if (k == "bc_weight") {
+      c.bc_weight = get_number<double>(v, k, source, 0, 1e6);
+    } else if (k == "reward_scale") {
+      c.reward_scale = get_number<double>(v, k, source, 1e-6, 1e6);
     } else if (k == "batch_size") {
       c.batch_size = get_number<int>(v, k, source, 1, 65536);
     } else if (k == "gamma") {
@@ -154,6 +173,15 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     }
   }
   if (c.batch_size > c.buffer_size) fail(source, "batch_size", "must not exceed buffer_size");
+  if (c.demo_controller.empty()) {
+    for (const auto& [key, value] : {std::pair<const char*, double>{"bc_updates", c.bc_updates},
+                                     {"critic_warmup_updates", c.critic_warmup_updates},
+                                     {"bc_weight", c.bc_weight}})
+      if (value > 0) fail(source, key, "needs demonstrations: set demo_controller");
+  } else if (c.learning_starts < c.batch_size) {
+    fail(source, "learning_starts",
+         "must be at least batch_size with demo_controller (the demonstrations are that long)");
+  }
   return c;
 }
 

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 #include <Eigen/Core>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "evade/runtime/benchmark_spec.hpp"
 #include "evade/train/sac/sac_checkpoint.hpp"
 
 #ifndef EVADE_GIT_COMMIT
@@ -86,6 +88,8 @@ Trainer::Trainer(TrainConfig config, std::string run_dir, std::shared_ptr<const 
       pool_(config_.threads),
       venv_(model, venv_options(config_), &pool_),
       replay_(config_.buffer_size, obs_layout_info(config_.obs_layout).dim, kActionDim),
+      demo_buffer_(config_.demo_controller.empty() ? 1 : config_.learning_starts,
+                   obs_layout_info(config_.obs_layout).dim, kActionDim),
       normalizer_(obs_layout_info(config_.obs_layout).dim, kDefaultObsNormEps, kDefaultObsClip),
       action_rng_(Rng::stream(config_.seed, 0xAC71)),
       replay_rng_(Rng::stream(config_.seed, 0x5A3B)),
@@ -99,6 +103,74 @@ Trainer::Trainer(TrainConfig config, std::string run_dir, std::shared_ptr<const 
   next_log_ = config_.log_every;
   next_checkpoint_ = config_.checkpoint_every;
   if (config_.obs_norm) normalizer_.update(venv_.observations(), venv_.size());
+  if (!config_.demo_controller.empty()) {
+    ControllerFactory factory;
+    try {
+      factory = make_controller_factory(config_.demo_controller);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("config 'demo_controller': " + std::string(e.what()));
+    }
+    for (int i = 0; i < venv_.size(); ++i) {
+      demos_.push_back(factory());
+      demos_.back()->reset();
+    }
+  }
+}
+
+void Trainer::warmup_actions(Mat<float>* actions) {
+  if (demos_.empty()) {
+    for (Eigen::Index k = 0; k < actions->size(); ++k)
+      actions->data()[k] = static_cast<float>(action_rng_.uniform(-1, 1));
+    return;
+  }
+  for (int i = 0; i < venv_.size(); ++i) {
+    double qdot[ur5e::kNumJoints];
+    demos_[i]->step(venv_.env(i).inputs(), qdot);
+    for (int j = 0; j < kActionDim; ++j) {
+      const double a = qdot[j] / spec::kActionScale + config_.demo_noise * action_rng_.normal();
+      (*actions)(j, i) = static_cast<float>(std::min(1.0, std::max(-1.0, a)));
+    }
+  }
+}
+
+void Trainer::pretrain_on_demonstrations() {
+  SacBatch<float> batch;
+  const int A = kActionDim, B = config_.batch_size;
+  Mat<float> eps_pi(A, B), eps_next(A, B);
+  const auto sample = [&] {
+    demo_buffer_.sample(B, replay_rng_, &batch);
+    if (config_.obs_norm) {
+      normalizer_.normalize(batch.obs.data(), batch.obs.cols());
+      normalizer_.normalize(batch.next_obs.data(), batch.next_obs.cols());
+    }
+  };
+  double loss = 0;
+  for (long k = 1; k <= config_.bc_updates; ++k) {
+    sample();
+    loss += agent_.bc_update(batch.obs, batch.act);
+    if (k % 1000 == 0 || k == config_.bc_updates) {
+      std::fprintf(stderr, "[%s] behaviour cloning %ld/%ld  nll %.4f\n", config_.name.c_str(), k,
+                   config_.bc_updates, loss / (k % 1000 == 0 ? 1000 : k % 1000));
+      loss = 0;
+    }
+  }
+  for (long k = 1; k <= config_.critic_warmup_updates; ++k) {
+    sample();
+    for (Eigen::Index n = 0; n < eps_pi.size(); ++n)
+      eps_pi.data()[n] = static_cast<float>(noise_rng_.normal());
+    for (Eigen::Index n = 0; n < eps_next.size(); ++n)
+      eps_next.data()[n] = static_cast<float>(noise_rng_.normal());
+    const SacLosses l = agent_.update(batch, eps_pi, eps_next, /*train_actor=*/false);
+    if (!finite(l)) throw TrainingDiverged("non-finite critic loss in the critic warm-up");
+    loss += l.critic;
+    if (k % 1000 == 0 || k == config_.critic_warmup_updates) {
+      std::fprintf(stderr, "[%s] critic warm-up %ld/%ld  loss %.4g  mean Q %.4g\n",
+                   config_.name.c_str(), k, config_.critic_warmup_updates,
+                   loss / (k % 1000 == 0 ? 1000 : k % 1000), l.mean_q);
+      loss = 0;
+    }
+  }
+  updates_ += config_.bc_updates + config_.critic_warmup_updates;
 }
 
 void Trainer::save_state(BinaryWriter* w, bool full) const {
@@ -120,6 +192,7 @@ void Trainer::save_state(BinaryWriter* w, bool full) const {
   normalizer_.save(w);
   if (full) {
     replay_.save(w);
+    if (!demos_.empty()) demo_buffer_.save(w);
     venv_.save(w);
   }
 }
@@ -148,6 +221,7 @@ void Trainer::load_state(BinaryReader* r, bool full) {
   normalizer_.load(r);
   if (full) {
     replay_.load(r);
+    if (!demos_.empty()) demo_buffer_.load(r);
     venv_.load(r);
   }
   if (!r->at_end()) throw std::runtime_error("checkpoint has trailing bytes");
@@ -286,13 +360,13 @@ void Trainer::run(const std::function<bool()>& stop) {
   const int N = venv_.size(), D = venv_.obs_dim(), A = kActionDim;
   Mat<float> obs_batch(D, N), actions(A, N), eps(A, N);
   std::vector<float> obs_before(static_cast<size_t>(N) * D);
-  SacBatch<float> batch;
+  SacBatch<float> batch, demo_batch;
   Mat<float> eps_pi(A, config_.batch_size), eps_next(A, config_.batch_size);
   while (steps_ < config_.total_steps) {
     std::copy(venv_.observations(), venv_.observations() + N * D, obs_before.begin());
-    if (steps_ < config_.learning_starts) {
-      for (Eigen::Index k = 0; k < actions.size(); ++k)
-        actions.data()[k] = static_cast<float>(action_rng_.uniform(-1, 1));
+    const bool warming_up = steps_ < config_.learning_starts;
+    if (warming_up) {
+      warmup_actions(&actions);
     } else {
       std::copy(obs_before.begin(), obs_before.end(), obs_batch.data());
       if (config_.obs_norm) normalizer_.normalize(obs_batch.data(), N);
@@ -307,9 +381,13 @@ void Trainer::run(const std::function<bool()>& stop) {
     for (int i = 0; i < N; ++i) {
       const bool done = venv_.dones()[i];
       const float* next = done ? venv_.final_observations() + i * D : venv_.observations() + i * D;
-      replay_.add(&obs_before[i * D], actions.col(i).data(), venv_.rewards()[i], next,
-                  done && !venv_.truncations()[i]);
+      const float reward = static_cast<float>(config_.reward_scale * venv_.rewards()[i]);
+      const bool terminal = done && !venv_.truncations()[i];
+      replay_.add(&obs_before[i * D], actions.col(i).data(), reward, next, terminal);
+      if (warming_up && !demos_.empty())
+        demo_buffer_.add(&obs_before[i * D], actions.col(i).data(), reward, next, terminal);
       if (done) {
+        if (warming_up && !demos_.empty()) demos_[i]->reset();
         const EpisodeEnd& e = venv_.episode_end(i);
         recent_.push_back({e.episode_return, e.steps, e.outcome});
         if (static_cast<int>(recent_.size()) > kStatWindow) recent_.pop_front();
@@ -318,6 +396,9 @@ void Trainer::run(const std::function<bool()>& stop) {
     }
     steps_ += N;
 
+    if (steps_ >= config_.learning_starts && updates_ == 0 && !demos_.empty() &&
+        replay_.size() >= config_.batch_size)
+      pretrain_on_demonstrations();
     if (steps_ >= config_.learning_starts && replay_.size() >= config_.batch_size) {
       for (int g = 0; g < config_.gradient_steps; ++g) {
         replay_.sample(config_.batch_size, replay_rng_, &batch);
@@ -329,7 +410,13 @@ void Trainer::run(const std::function<bool()>& stop) {
           eps_pi.data()[k] = static_cast<float>(noise_rng_.normal());
         for (Eigen::Index k = 0; k < eps_next.size(); ++k)
           eps_next.data()[k] = static_cast<float>(noise_rng_.normal());
-        const SacLosses l = agent_.update(batch, eps_pi, eps_next);
+        const bool bc = config_.bc_weight > 0 && demo_buffer_.size() >= config_.batch_size;
+        if (bc) {
+          demo_buffer_.sample(config_.batch_size, replay_rng_, &demo_batch);
+          if (config_.obs_norm) normalizer_.normalize(demo_batch.obs.data(), demo_batch.obs.cols());
+        }
+        const SacLosses l = agent_.update(batch, eps_pi, eps_next, true, bc ? &demo_batch : nullptr,
+                                          config_.bc_weight);
         if (!finite(l))
           throw TrainingDiverged("non-finite loss at step " + std::to_string(steps_) + " (critic " +
                                  std::to_string(l.critic) + ", actor " + std::to_string(l.actor) +
@@ -350,6 +437,15 @@ void Trainer::run(const std::function<bool()>& stop) {
     }
     progress_line(false);
     const bool stopping = stop && stop();
+    // The demonstrators' internal state (velocity filters) is not checkpointed: no checkpoint
+    // before learning_starts then. That phase lasts seconds; a kill in it means starting again.
+    if (!demos_.empty() && steps_ < config_.learning_starts && steps_ < config_.total_steps) {
+      if (stopping) {
+        std::fprintf(stderr, "\nstopped during the demonstration phase: no checkpoint written\n");
+        break;
+      }
+      continue;
+    }
     if (steps_ >= next_checkpoint_ || steps_ >= config_.total_steps || stopping) {
       wall_time_s_ += now_s() - session_start_;
       session_start_ = now_s();

@@ -10,6 +10,7 @@
 //    gradients (they are never used), which saves two GEMMs per critic layer.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -45,6 +46,7 @@ struct SacBatch {
 struct SacLosses {
   double critic = 0, actor = 0, alpha_loss = 0, alpha = 0;
   double mean_q = 0, mean_log_prob = 0;
+  double bc = 0;  // behaviour-cloning loss on the demonstration batch (0 without one)
 };
 
 // Outputs of one actor pass (kept for the backward pass).
@@ -112,11 +114,23 @@ class SacAgent {
   }
 
   // One SAC gradient step. eps_pi and eps_next are the reparameterisation noise for the
-  // current and next observations ([act x B], standard normal).
-  SacLosses update(const SacBatch<S>& b, const Mat<S>& eps_pi, const Mat<S>& eps_next) {
+  // current and next observations ([act x B], standard normal). train_actor = false runs only
+  // the critic step and Polyak (critic warm-up on demonstrations: the actor and the entropy
+  // coefficient stay as they are).
+  //
+  // With demo (observations and actions of demonstrations) and bc_weight > 0, the actor loss
+  // gains a behaviour-cloning term, bc_weight * mean|Q| * (the bc_update loss on demo), as in
+  // TD3+BC (Fujimoto & Gu 2021): normalised by the batch's mean |Q| (not differentiated), it
+  // keeps the same weight against the critic's gradient whatever the reward scale. It holds a
+  // policy started from demonstrations near them while the critics are still wrong elsewhere.
+  SacLosses update(const SacBatch<S>& b, const Mat<S>& eps_pi, const Mat<S>& eps_next,
+                   bool train_actor = true, const SacBatch<S>* demo = nullptr,
+                   double bc_weight = 0.0) {
     const int A = options.act_dim, D = options.obs_dim;
     const Eigen::Index B = b.obs.cols();
     const S inv_b = S(1) / S(B);
+    const bool with_bc = train_actor && demo != nullptr && bc_weight > 0;
+    const Eigen::Index Bd = with_bc ? demo->obs.cols() : 0;
     SacLosses out;
 
     // Next actions first (no gradients needed); the actor is unchanged until its own step, so
@@ -124,13 +138,23 @@ class SacAgent {
     ActorPass<S> next;
     actor_forward(b.next_obs, eps_next, &next);
     ActorPass<S>& pi = pi_;
-    actor_forward(b.obs, eps_pi, &pi);
+    if (with_bc) {
+      // One actor pass over [batch | demonstrations]; only the first B columns are sampled.
+      obs_cat_.resize(D, B + Bd);
+      obs_cat_.leftCols(B) = b.obs;
+      obs_cat_.rightCols(Bd) = demo->obs;
+      eps_cat_ = Mat<S>::Zero(A, B + Bd);
+      eps_cat_.leftCols(B) = eps_pi;
+      actor_forward(obs_cat_, eps_cat_, &pi);
+    } else {
+      actor_forward(b.obs, eps_pi, &pi);
+    }
 
     // Entropy coefficient: loss -(log_alpha * (log_prob + target_entropy)).mean().
     const double alpha = std::exp(log_alpha);
-    const double mean_logp = static_cast<double>(pi.log_prob.mean());
+    const double mean_logp = static_cast<double>(pi.log_prob.head(B).mean());
     out.alpha_loss = -log_alpha * (mean_logp + options.target_entropy);
-    alpha_opt.step(&log_alpha, -(mean_logp + options.target_entropy));
+    if (train_actor) alpha_opt.step(&log_alpha, -(mean_logp + options.target_entropy));
     out.alpha = alpha;
     out.mean_log_prob = mean_logp;
 
@@ -160,11 +184,16 @@ class SacAgent {
     out.mean_q = static_cast<double>(cq1.mean());
     q1_opt.step(&q1);
     q2_opt.step(&q2);
+    if (!train_actor) {
+      polyak_update(q1, &q1_target, S(options.tau));
+      polyak_update(q2, &q2_target, S(options.tau));
+      return out;
+    }
 
     // Actor step: mean(alpha * log pi - min_i Q_i(s, a_pi)), through the updated critics.
     x_pi_.resize(D + A, B);
     x_pi_.topRows(D) = b.obs;
-    x_pi_.bottomRows(A) = pi.action;
+    x_pi_.bottomRows(A) = pi.action.leftCols(B);
     // Each critic keeps its own forward cache, so both can be evaluated before either backward.
     const Mat<S> p1 = q1.forward(x_pi_);
     const Mat<S> p2 = q2.forward(x_pi_);
@@ -182,13 +211,14 @@ class SacAgent {
     q2.backward(g2, false, &dx2);
     const Mat<S> da = dx1.bottomRows(A) + dx2.bottomRows(A);
 
-    const Mat<S> one_minus_a2 = (S(1) - pi.action.array().square()).matrix();
-    const Mat<S> g = (S(2) * pi.action.array() * one_minus_a2.array() /
+    const Mat<S> act_pi = pi.action.leftCols(B);
+    const Mat<S> one_minus_a2 = (S(1) - act_pi.array().square()).matrix();
+    const Mat<S> g = (S(2) * act_pi.array() * one_minus_a2.array() /
                       (one_minus_a2.array() + S(options.tanh_eps)));
     const S alpha_b = S(alpha) * inv_b;
     const Mat<S> du = (da.array() * one_minus_a2.array() + alpha_b * g.array()).matrix();
-    Mat<S> dhead(2 * A, B);
-    dhead.topRows(A) = du;
+    Mat<S> dhead(2 * A, B + Bd);
+    dhead.topLeftCorner(A, B) = du;
     const Mat<S> raw = pi.head.bottomRows(A);
     for (Eigen::Index k = 0; k < B; ++k) {
       for (int j = 0; j < A; ++j) {
@@ -196,6 +226,17 @@ class SacAgent {
             raw(j, k) < S(options.log_std_min) || raw(j, k) > S(options.log_std_max);
         dhead(A + j, k) = clamped ? S(0) : du(j, k) * pi.std(j, k) * pi.eps(j, k) - alpha_b;
       }
+    }
+    if (with_bc) {
+      double mean_abs_q = 0;
+      for (Eigen::Index k = 0; k < B; ++k)
+        mean_abs_q += std::fabs(static_cast<double>(std::min(p1(0, k), p2(0, k))));
+      mean_abs_q /= static_cast<double>(B);
+      const double lambda = bc_weight * mean_abs_q;
+      Mat<S> dbc(2 * A, Bd);
+      out.bc = bc_gradient(pi.head.rightCols(Bd), demo->act, &dbc);
+      dhead.rightCols(Bd) = dbc * S(lambda);
+      out.actor += lambda * out.bc;
     }
     // The actor's caches still hold the pass on b.obs (the critics never touch them).
     Mat<S> dlatent;
@@ -209,6 +250,49 @@ class SacAgent {
     return out;
   }
 
+  // One behaviour-cloning step on demonstrations act [act x B] (in [-1, 1]): see bc_gradient.
+  // Returns the loss.
+  double bc_update(const Mat<S>& obs, const Mat<S>& act) {
+    const Mat<S> head = actor_head.forward(actor_latent.forward(obs));
+    Mat<S> dhead(2 * options.act_dim, obs.cols());
+    const double loss = bc_gradient(head, act, &dhead);
+    Mat<S> dlatent;
+    actor_head.backward(dhead, true, &dlatent);
+    actor_latent.backward(dlatent, true, nullptr);
+    latent_opt.step(&actor_latent);
+    head_opt.step(&actor_head);
+    return loss;
+  }
+
+  // Behaviour-cloning loss of actor heads [mu; raw log_std] on demonstrated actions: the
+  // negative log-likelihood of u = atanh(a) under N(mu, sigma), mean over samples of
+  // sum_j [(u - mu)^2 / (2 sigma^2) + log sigma] (the tanh correction does not depend on the
+  // network, so it is left out), and its gradient with respect to the heads. Actions are
+  // clipped to +-kBcActionClip: saturated demonstrations would ask for an infinite mean.
+  double bc_gradient(const Mat<S>& head, const Mat<S>& act, Mat<S>* dhead) const {
+    const int A = options.act_dim;
+    const Eigen::Index B = head.cols();
+    const S inv_b = S(1) / S(B);
+    double loss = 0;
+    for (Eigen::Index k = 0; k < B; ++k) {
+      for (int j = 0; j < A; ++j) {
+        const S a = std::min(std::max(act(j, k), S(-kBcActionClip)), S(kBcActionClip));
+        const S u = S(0.5) * std::log((S(1) + a) / (S(1) - a));
+        const S raw = head(A + j, k);
+        const bool clamped = raw < S(options.log_std_min) || raw > S(options.log_std_max);
+        const S log_std = std::min(std::max(raw, S(options.log_std_min)), S(options.log_std_max));
+        const S inv_var = std::exp(S(-2) * log_std);
+        const S err = u - head(j, k);
+        loss += static_cast<double>(S(0.5) * err * err * inv_var + log_std);
+        (*dhead)(j, k) = -err * inv_var * inv_b;
+        (*dhead)(A + j, k) = clamped ? S(0) : (S(1) - err * err * inv_var) * inv_b;
+      }
+    }
+    return loss / static_cast<double>(B);
+  }
+
+  static constexpr double kBcActionClip = 0.995;  // atanh(0.995) = 3.0
+
   SacOptions options;
   Mlp<S> actor_latent, actor_head, q1, q2, q1_target, q2_target;
   double log_alpha = 0.0;
@@ -217,7 +301,7 @@ class SacAgent {
 
  private:
   ActorPass<S> pi_;
-  Mat<S> x_next_, x_data_, x_pi_;
+  Mat<S> x_next_, x_data_, x_pi_, obs_cat_, eps_cat_;
 };
 
 }  // namespace evade::sac

@@ -22,6 +22,16 @@ struct TrainConfig {
   std::vector<int> hidden = {512, 256};
   long buffer_size = 1000000;
   long learning_starts = 10000;  // uniform random actions before this many steps
+  // Demonstrations instead of uniform random actions before learning_starts: a controller spec
+  // as for `evade eval` (e.g. "apf:models/apf_combined.json"); empty = SB3's uniform actions.
+  std::string demo_controller;
+  double demo_noise = 0.1;         // std of the Gaussian added to each demonstrated action
+  long bc_updates = 0;             // behaviour-cloning steps of the actor on the demonstrations
+  long critic_warmup_updates = 0;  // then critic-only SAC steps, before the normal updates
+  // Weight of the behaviour-cloning term on a batch of demonstrations in every actor step
+  // (TD3+BC-style, relative to the batch's mean |Q|); 0 = plain SAC after the warm-up.
+  double bc_weight = 0.0;
+  double reward_scale = 1.0;  // rewards are multiplied by this before they enter the buffer
   int batch_size = 256;
   double gamma = 0.99;
   double tau = 0.005;

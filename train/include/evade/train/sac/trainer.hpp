@@ -19,6 +19,7 @@
 #include <string>
 
 #include "evade/model_file/policy_model.hpp"
+#include "evade/train/controller.hpp"
 #include "evade/train/sac/obs_normalizer.hpp"
 #include "evade/train/sac/replay_buffer.hpp"
 #include "evade/train/sac/sac_agent.hpp"
@@ -64,6 +65,10 @@ class Trainer {
   void load_state(BinaryReader* r, bool full);
   void log_row();
   void progress_line(bool force);
+  // Actions for one vector step before learning_starts: uniform, or the demonstrator's.
+  void warmup_actions(Mat<float>* actions);
+  // Behaviour cloning, then critic warm-up, on the demonstrations (once, at learning_starts).
+  void pretrain_on_demonstrations();
 
   TrainConfig config_;
   std::string run_dir_;
@@ -71,8 +76,10 @@ class Trainer {
   VecEnv venv_;
   SacAgent<float> agent_;
   ReplayBuffer replay_;
+  ReplayBuffer demo_buffer_;  // the demonstrations alone, for the behaviour-cloning term
   ObsNormalizer normalizer_;
   Rng action_rng_, replay_rng_, noise_rng_;
+  std::vector<std::unique_ptr<Controller>> demos_;  // one per environment, or none
   long steps_ = 0, updates_ = 0, episodes_ = 0;
   double wall_time_s_ = 0;          // accumulated over resumes
   std::deque<EpisodeStat> recent_;  // last 50 episodes (the paper's log interval)

@@ -1,0 +1,68 @@
+# firmware/: the controller application (docs/firmware.md).
+#   evade_firmware          the application code for the host, with the shipped generated policy
+#   evade-firmware-record   records a host SIL episode's HAL inputs (build time, for the replay)
+#   evade-firmware-replay   the on-target checks (golden vectors, recorded episode) on the host
+#   firmware_m7             the Cortex-M7 images (ExternalProject, own toolchain), if installed
+# The SIL controller (`evade eval --controller firmware:...`, train/src/firmware_controller.cpp)
+# is added to evade_train from here, because it needs the firmware targets defined below.
+
+set(EVADE_FIRMWARE_POLICY evade_shipped_policy)  # the generated policy the firmware links
+get_target_property(EVADE_FIRMWARE_POLICY_DIR ${EVADE_FIRMWARE_POLICY} EVADE_POLICY_DIR)
+get_target_property(EVADE_FIRMWARE_POLICY_NAME ${EVADE_FIRMWARE_POLICY} EVADE_POLICY_NAME)
+
+add_library(evade_firmware STATIC src/firmware.cpp)
+add_library(evade::firmware ALIAS evade_firmware)
+target_include_directories(evade_firmware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(evade_firmware PUBLIC evade::runtime ${EVADE_FIRMWARE_POLICY})
+target_compile_definitions(evade_firmware PUBLIC
+  EVADE_FIRMWARE_POLICY_NS=${EVADE_FIRMWARE_POLICY_NAME}
+  "EVADE_FIRMWARE_POLICY_HEADER=\"${EVADE_FIRMWARE_POLICY_NAME}.hpp\"")
+# The application is embedded code on the host too: no exceptions, no RTTI.
+target_compile_options(evade_firmware PRIVATE -fno-exceptions -fno-rtti)
+evade_warnings(evade_firmware)
+
+if(EVADE_BUILD_TESTS)
+  include(${PROJECT_SOURCE_DIR}/tests/firmware_tests.cmake)  # SIL and M7 tests only with train
+endif()
+if(NOT EVADE_BUILD_TRAIN)
+  message(STATUS "firmware: EVADE_BUILD_TRAIN is OFF: no SIL, no recorded episode, no Cortex-M7 image")
+  return()
+endif()
+
+# Host SIL: the HAL on the MuJoCo benchmark environment, and the firmware controller of evade eval.
+add_library(evade_firmware_sil INTERFACE)
+target_include_directories(evade_firmware_sil INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/sil)
+target_link_libraries(evade_firmware_sil INTERFACE evade_firmware)
+target_sources(evade_train PRIVATE ${PROJECT_SOURCE_DIR}/train/src/firmware_controller.cpp)
+target_link_libraries(evade_train PUBLIC evade_firmware_sil)
+
+find_package(CLI11 REQUIRED)
+add_executable(evade-firmware-record record/record_episode.cpp)
+target_include_directories(evade-firmware-record PRIVATE replay)
+target_link_libraries(evade-firmware-record PRIVATE evade::train CLI11::CLI11)
+evade_warnings(evade-firmware-record)
+
+# The recorded episode, made at build time (small: ~240 cycles x 64 bytes).
+set(EVADE_FIRMWARE_APF ${PROJECT_SOURCE_DIR}/models/apf_combined.json)
+set(EVADE_FIRMWARE_RECORDING_DIR ${CMAKE_CURRENT_BINARY_DIR}/recording)
+set(recording ${EVADE_FIRMWARE_RECORDING_DIR}/firmware_recording.hpp)
+add_custom_command(
+  OUTPUT ${recording}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${EVADE_FIRMWARE_RECORDING_DIR}
+  COMMAND evade-firmware-record --apf ${EVADE_FIRMWARE_APF} --dataset 2d --cycles 200
+          --clearance 0.1 --out ${recording}
+  DEPENDS evade-firmware-record ${EVADE_FIRMWARE_APF}
+  COMMENT "evade-firmware-record: host SIL episode for the on-target replay"
+  VERBATIM)
+add_custom_target(evade_firmware_recording DEPENDS ${recording})
+
+add_executable(evade-firmware-replay replay/replay.cpp replay/recording_config.cpp replay/host_main.cpp
+               ${recording})
+target_include_directories(evade-firmware-replay PRIVATE replay ${EVADE_FIRMWARE_RECORDING_DIR})
+target_compile_definitions(evade-firmware-replay PRIVATE
+  "EVADE_FIRMWARE_POLICY_GOLDEN_HEADER=\"${EVADE_FIRMWARE_POLICY_NAME}_golden.hpp\"")
+target_link_libraries(evade-firmware-replay PRIVATE evade_firmware)
+target_compile_options(evade-firmware-replay PRIVATE -fno-exceptions -fno-rtti)
+evade_warnings(evade-firmware-replay)
+
+include(m7/ExternalM7.cmake)

@@ -1,0 +1,65 @@
+# The Cortex-M7 images, built with cmake/arm-none-eabi-cortex-m7.cmake as an ExternalProject of
+# the main build (firmware/m7/ExternalM7.cmake passes the paths below):
+#   evade_fw_m7_check.elf   golden vectors + recorded host episode, for QEMU mps2-an500
+#   evade_fw_m7_app.elf     the application (100 Hz loop on a board HAL): size and stack report
+#   evade_fw_m7_heap_canary.elf (not built by default) allocates: must FAIL to link
+cmake_minimum_required(VERSION 3.25)
+project(evade_firmware_m7 C CXX ASM)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+foreach(var EVADE_SOURCE_DIR EVADE_POLICY_DIR EVADE_POLICY_NAME EVADE_RECORDING_DIR)
+  if(NOT ${var})
+    message(FATAL_ERROR "firmware/m7: ${var} is not set (build through the main project)")
+  endif()
+endforeach()
+set(fw ${EVADE_SOURCE_DIR}/firmware)
+find_program(EVADE_ARM_SIZE arm-none-eabi-size REQUIRED)
+
+# -O3: 29 % fewer instructions per control cycle than -O2 (the network's inner loops), +8 KB of
+# code; the output bits are the same at every level (docs/arithmetic.md). -fstack-usage and -fcallgraph-info=su give the .su/.ci files that
+# scripts/stack_usage.py sums along the call graph.
+add_compile_options(-O3 -g -fstack-usage -fcallgraph-info=su)
+set(warnings -Wall -Wextra -Wpedantic -Wshadow -Werror)
+
+add_library(m7_firmware OBJECT ${fw}/src/firmware.cpp ${EVADE_POLICY_DIR}/${EVADE_POLICY_NAME}.cpp
+                               ${fw}/replay/recording_config.cpp)
+target_include_directories(m7_firmware PUBLIC ${EVADE_SOURCE_DIR}/runtime/include ${fw}/include
+                                              ${EVADE_POLICY_DIR} ${fw}/replay ${EVADE_RECORDING_DIR})
+target_compile_definitions(m7_firmware PUBLIC
+  EVADE_FIRMWARE_POLICY_NS=${EVADE_POLICY_NAME}
+  "EVADE_FIRMWARE_POLICY_HEADER=\"${EVADE_POLICY_NAME}.hpp\""
+  "EVADE_FIRMWARE_POLICY_GOLDEN_HEADER=\"${EVADE_POLICY_NAME}_golden.hpp\"")
+target_compile_options(m7_firmware PRIVATE ${warnings})
+
+add_library(m7_board OBJECT startup.S board.cpp semihosting.cpp)
+target_compile_options(m7_board PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${warnings}>)
+
+# No heap: every allocation entry point is wrapped to an undefined symbol, so a reference to any
+# of them fails the link ("undefined reference to `__wrap_malloc'"). tests/firmware_m7.cmake also
+# checks the final images' symbols, and that the canary below does fail.
+set(heap_symbols malloc free calloc realloc memalign aligned_alloc posix_memalign
+    _malloc_r _free_r _calloc_r _realloc_r _memalign_r sbrk _sbrk _sbrk_r
+    _Znwj _Znaj _ZdlPv _ZdaPv _ZdlPvj _ZdaPvj _ZnwjRKSt9nothrow_t _ZnajRKSt9nothrow_t
+    __cxa_allocate_exception)
+set(no_heap_link_options)
+foreach(s ${heap_symbols})
+  list(APPEND no_heap_link_options "-Wl,--wrap=${s}")
+endforeach()
+
+function(m7_image name)
+  add_executable(${name}.elf ${ARGN} $<TARGET_OBJECTS:m7_firmware> $<TARGET_OBJECTS:m7_board>)
+  target_include_directories(${name}.elf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name}.elf PRIVATE m7_firmware)
+  target_compile_options(${name}.elf PRIVATE ${warnings})
+  target_link_options(${name}.elf PRIVATE -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld
+                      -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${name}.map ${no_heap_link_options})
+  set_target_properties(${name}.elf PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
+  add_custom_command(TARGET ${name}.elf POST_BUILD COMMAND ${EVADE_ARM_SIZE} $<TARGET_FILE:${name}.elf>)
+endfunction()
+
+m7_image(evade_fw_m7_check check_main.cpp ${fw}/replay/replay.cpp)
+m7_image(evade_fw_m7_app app_main.cpp)
+m7_image(evade_fw_m7_heap_canary heap_canary.cpp)
+set_target_properties(evade_fw_m7_heap_canary.elf PROPERTIES EXCLUDE_FROM_ALL ON)

@@ -1,0 +1,44 @@
+// The on-target checks, also built for the host: (a) the generated policy's golden vectors,
+// (b) a recorded sequence of raw HAL inputs from a host episode through the whole controller
+// cycle. Each prints one line with the hash of every output; host and target must print the
+// same lines (tests/firmware_m7.cmake compares them).
+#pragma once
+
+#include <cstdint>
+
+#include "evade/firmware/firmware.hpp"
+#include "text.hpp"
+
+namespace evade {
+namespace firmware {
+
+struct ReplayResult {
+  uint32_t golden_compared, golden_mismatches;
+  uint64_t golden_hash;  // every golden action and command, in order
+  uint32_t cycles;
+  uint32_t source_count[kNumSupervisorSources];
+  uint64_t replay_hash;            // every CycleOutput of the recording, in order
+  uint64_t expected_hash;          // what the host SIL computed when it recorded the episode
+  uint32_t max_ticks, mean_ticks;  // compute time per cycle, replay_timer_ticks() units
+};
+
+// The port's timer for the cycle statistics (defined by each main: SysTick on the target).
+uint32_t replay_timer_ticks();
+
+// The firmware configuration the recording was made with (APF parameters, clearance rule).
+FirmwareConfig recording_config();
+
+// Runs both checks. `state` is the caller's (static on the target).
+ReplayResult run_replay(FirmwareState* state);
+
+// True if every golden value matched and the replay hash is the recorded one.
+bool replay_ok(const ReplayResult& r);
+// "golden: compared N mismatches N hash H"
+Text golden_line(const ReplayResult& r);
+// "replay: cycles N policy N apf N stop N hash H expected H"
+Text replay_line(const ReplayResult& r);
+// "timing: max_ticks N mean_ticks N" (not compared: it depends on the machine)
+Text timing_line(const ReplayResult& r);
+
+}  // namespace firmware
+}  // namespace evade

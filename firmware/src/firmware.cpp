@@ -1,0 +1,72 @@
+// Bit-exact path (docs/arithmetic.md): no contraction anywhere in this file, before any include.
+#include "evade/runtime/strict_fp.hpp"
+EVADE_STRICT_FP_FILE
+
+#include "evade/firmware/firmware.hpp"
+
+namespace evade {
+namespace firmware {
+
+namespace {
+
+// Rules 1-4 of the supervisor: the inputs themselves are bad (not the policy).
+bool is_input_fault(SupervisorReason r) {
+  return r == SupervisorReason::kJointsInvalid || r == SupervisorReason::kInputStale ||
+         r == SupervisorReason::kTargetInvalid || r == SupervisorReason::kObstacleInvalid;
+}
+
+}  // namespace
+
+void firmware_reset(const FirmwareConfig& config, FirmwareState* state) {
+  policy::reset(&state->policy);
+  supervisor_reset(&state->supervisor, config.supervisor);
+  for (int j = 0; j < ur5e::kNumJoints; ++j) state->last.qdot[j] = state->last.policy_qdot[j] = 0;
+  state->last.source = SupervisorSource::kStop;
+  state->last.reason = SupervisorReason::kNominal;
+  state->last.flags = 0;
+  state->last.clearance = 1e9f;
+  cycle_stats_reset(&state->stats);
+  for (uint32_t& c : state->source_count) c = 0;
+  for (uint32_t& c : state->reason_count) c = 0;
+}
+
+const CycleOutput& firmware_compute(const FirmwareConfig& config, FirmwareState* state,
+                                    const CycleInputs& in) {
+  RawInputs raw;
+  for (int j = 0; j < ur5e::kNumJoints; ++j) raw.q[j] = in.joints.q[j];
+  for (int a = 0; a < 3; ++a) {
+    raw.target[a] = in.target[a];
+    raw.obstacle_centre[a] = in.obstacle.centre[a];
+  }
+  raw.obstacle_radius = in.obstacle.radius;
+
+  // The policy runs every cycle, as in training (constant cycle time; a NaN input gives NaN
+  // actions, which the supervisor refuses).
+  CycleOutput& out = state->last;
+  policy::controller_step(raw, &state->policy, out.policy_qdot);
+
+  SupervisorInputs si;
+  si.raw = raw;
+  si.now_us = in.now_us;
+  si.joint_stamp_us = in.joints.stamp_us;
+  si.obstacle_stamp_us = in.obstacle.stamp_us;
+  si.policy_qdot = out.policy_qdot;
+  const SupervisorOutput sup = supervisor_step(config.supervisor, &state->supervisor, si);
+
+  for (int j = 0; j < ur5e::kNumJoints; ++j) out.qdot[j] = sup.qdot[j];
+  out.source = sup.source;
+  out.reason = sup.reason;
+  out.flags = sup.flags;
+  out.clearance = sup.clearance;
+  ++state->source_count[static_cast<int>(sup.source)];
+  ++state->reason_count[static_cast<int>(sup.reason)];
+
+  // After bad inputs the policy's history (velocity window, previous action: NaN after a NaN
+  // input) would poison later cycles; start it afresh, as the supervisor does its own. The
+  // supervisor's recovery cycles refill it before the policy is trusted again.
+  if (is_input_fault(sup.reason)) policy::reset(&state->policy);
+  return out;
+}
+
+}  // namespace firmware
+}  // namespace evade

@@ -1,0 +1,42 @@
+# Cortex-M7 tests (issue 7; docs/firmware.md), included from firmware/m7/ExternalM7.cmake when
+# the Arm toolchain is found. QEMU-run tests need qemu-system-arm (scripts/setup.sh installs it).
+set(m7 ${EVADE_M7_BINARY_DIR})
+find_program(EVADE_ARM_SIZE arm-none-eabi-size REQUIRED)
+find_program(EVADE_ARM_NM arm-none-eabi-nm REQUIRED)
+find_program(EVADE_ARM_OBJDUMP arm-none-eabi-objdump REQUIRED)
+find_program(EVADE_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)  # the system Python
+if(NOT EVADE_PYTHON3)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  set(EVADE_PYTHON3 ${Python3_EXECUTABLE})
+endif()
+
+# Sizes against the goals; no allocation symbol, libm call or fused multiply-add in any image.
+add_test(NAME firmware_m7_image
+  COMMAND ${CMAKE_COMMAND} -DSIZE=${EVADE_ARM_SIZE} -DNM=${EVADE_ARM_NM} -DOBJDUMP=${EVADE_ARM_OBJDUMP}
+          -DAPP=${m7}/evade_fw_m7_app.elf -DIMAGES=${m7}/evade_fw_m7_app.elf,${m7}/evade_fw_m7_check.elf
+          -P ${CMAKE_CURRENT_LIST_DIR}/firmware_m7_image.cmake)
+
+# Worst-case stack of the application (main + the deepest interrupt), from -fcallgraph-info=su.
+add_test(NAME firmware_m7_stack
+  COMMAND ${EVADE_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/stack_usage.py
+          --ci-dir ${m7}/CMakeFiles/evade_fw_m7_app.elf.dir --ci-dir ${m7}/CMakeFiles/m7_firmware.dir
+          --ci-dir ${m7}/CMakeFiles/m7_board.dir --elf ${m7}/evade_fw_m7_app.elf
+          --objdump ${EVADE_ARM_OBJDUMP} --root main --isr SysTick_Handler --isr Fault_Handler
+          --limit 4096)
+
+# The no-heap link options must catch an allocation: this image must fail to link, for that reason.
+add_test(NAME firmware_m7_heap_canary
+  COMMAND ${CMAKE_COMMAND} --build ${m7} --target evade_fw_m7_heap_canary.elf)
+set_tests_properties(firmware_m7_heap_canary PROPERTIES
+  PASS_REGULAR_EXPRESSION "undefined reference to `__wrap_malloc'")
+
+if(EVADE_QEMU_ARM)
+  add_test(NAME firmware_m7_qemu
+    COMMAND ${CMAKE_COMMAND} -DQEMU=${EVADE_QEMU_ARM} -DELF=${m7}/evade_fw_m7_check.elf
+            -DHOST_REPLAY=$<TARGET_FILE:evade-firmware-replay>
+            -P ${CMAKE_CURRENT_LIST_DIR}/firmware_m7_qemu.cmake)
+  set_tests_properties(firmware_m7_qemu PROPERTIES TIMEOUT 600)
+else()
+  message(STATUS "firmware: qemu-system-arm not found: firmware_m7_qemu not registered "
+                 "(scripts/setup.sh installs qemu-system-arm)")
+endif()

@@ -1,0 +1,55 @@
+# CTest firmware_m7_qemu (cmake -P): runs the Cortex-M7 check image in QEMU mps2-an500 and the same
+# checks on the host (evade-firmware-replay), and requires identical golden and replay lines
+# (output hashes) and a passing exit status from both. Under -icount shift=0 QEMU advances its
+# clock 1 ns per instruction, so the image's calibration loop (2,000,000 instructions) must read
+# 50,000 SysTick ticks (25 MHz): then ticks x 40 = instructions, and the timing line gives the
+# instruction count of the control cycle.
+#   -DQEMU=... -DELF=... -DHOST_REPLAY=...
+foreach(var QEMU ELF HOST_REPLAY)
+  if(NOT ${var})
+    message(FATAL_ERROR "firmware_m7_qemu: ${var} not set")
+  endif()
+endforeach()
+
+execute_process(COMMAND ${HOST_REPLAY} OUTPUT_VARIABLE host RESULT_VARIABLE host_rc TIMEOUT 120)
+execute_process(
+  COMMAND ${QEMU} -M mps2-an500 -display none -monitor none -serial none -icount shift=0
+          -semihosting-config enable=on,target=native -kernel ${ELF}
+  OUTPUT_VARIABLE target ERROR_VARIABLE target_err RESULT_VARIABLE target_rc TIMEOUT 300)
+string(APPEND target "${target_err}")  # QEMU writes semihosting output to stderr
+message("host (evade-firmware-replay):\n${host}")
+message("target (QEMU mps2-an500, Cortex-M7):\n${target}")
+
+function(line_of text prefix out)
+  string(REGEX MATCH "${prefix}[^\n]*" m "${text}")
+  set(${out} "${m}" PARENT_SCOPE)
+endfunction()
+
+set(failed "")
+if(NOT host_rc EQUAL 0)
+  string(APPEND failed "host replay exit status ${host_rc}; ")
+endif()
+if(NOT target_rc EQUAL 0)
+  string(APPEND failed "target exit status ${target_rc}; ")
+endif()
+foreach(prefix "golden: " "replay: ")
+  line_of("${host}" "${prefix}" h)
+  line_of("${target}" "${prefix}" t)
+  if(h STREQUAL "" OR NOT h STREQUAL t)
+    string(APPEND failed "'${prefix}' lines differ (host '${h}', target '${t}'); ")
+  endif()
+endforeach()
+line_of("${target}" "calibration: " cal)
+if(NOT cal STREQUAL "calibration: 2000000 instructions 50000 ticks")
+  string(APPEND failed "icount calibration is '${cal}', not 40 instructions per tick; ")
+endif()
+line_of("${target}" "timing: " timing)
+if(timing MATCHES "max_ticks ([0-9]+) mean_ticks ([0-9]+)")
+  math(EXPR max_insn "${CMAKE_MATCH_1} * 40")
+  math(EXPR mean_insn "${CMAKE_MATCH_2} * 40")
+  message("control cycle on target: max ${max_insn} instructions, mean ${mean_insn} (+-40)")
+endif()
+if(failed)
+  message(FATAL_ERROR "firmware_m7_qemu: ${failed}")
+endif()
+message("firmware_m7_qemu: host and target bits identical")

@@ -1,0 +1,155 @@
+// Host SIL (firmware/sil, train/src/firmware_controller.cpp): the firmware application in the
+// MuJoCo benchmark must give, episode by episode, exactly the outcomes of policy+apf with the
+// same model and APF parameters (the firmware runs the generated code, policy+apf the reference
+// evaluator: bit-identical by docs/arithmetic.md), with the clearance rule on (APF cycles) and
+// off. And `evade eval --controller firmware:...` works and refuses what it cannot run.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "evade/train/apf_supervised_controller.hpp"
+#include "evade/train/evaluator.hpp"
+#include "evade/train/firmware_controller.hpp"
+#include "evade/train/sim_model.hpp"
+
+namespace {
+
+using namespace evade;
+
+const std::string kModel = std::string(EVADE_SOURCE_DIR) + "/models/policy.safetensors";
+const std::string kApf = std::string(EVADE_SOURCE_DIR) + "/models/apf_combined.json";
+
+std::shared_ptr<const SimModel> model() {
+  static auto m = SimModel::load();
+  return m;
+}
+
+struct CommandResult {
+  int status;
+  std::string out;  // stdout and stderr
+};
+
+CommandResult run(const std::string& args) {
+  const std::string cmd = std::string(EVADE_BIN_DIR) + "/evade " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  CommandResult r{-1, ""};
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+// Evaluates firmware:ARGS and policy+apf:ARGS on `dataset`; every episode must be identical.
+void expect_same_episodes(const std::string& args, Dataset dataset, int episodes,
+                          long long* apf_cycles) {
+  EvalOptions o;
+  o.dataset = dataset;
+  o.seeds = 1;
+  o.episodes = episodes;
+  o.threads = 2;
+  const EvalReport fw = evaluate(make_controller_factory("firmware:" + args), o, model());
+  SupervisedSpec spec;
+  ASSERT_TRUE(parse_supervised_spec("policy+apf:" + args, &spec));
+  auto usage = std::make_shared<SupervisorUsage>();
+  const EvalReport ref = evaluate(make_supervised_factory(spec, usage), o, model());
+  *apf_cycles += usage->source[static_cast<int>(SupervisorSource::kApf)].load();
+  ASSERT_EQ(fw.episodes.size(), ref.episodes.size());
+  for (size_t i = 0; i < fw.episodes.size(); ++i) {
+    const EpisodeResult &a = fw.episodes[i], &b = ref.episodes[i];
+    SCOPED_TRACE("episode " + std::to_string(i));
+    EXPECT_EQ(a.seed, b.seed);
+    EXPECT_EQ(a.index, b.index);
+    EXPECT_EQ(a.outcome, b.outcome);
+    EXPECT_EQ(a.steps, b.steps);
+    EXPECT_EQ(a.min_clearance, b.min_clearance);  // exact: the same commands every step
+    EXPECT_EQ(a.episode_return, b.episode_return);
+  }
+}
+
+TEST(FirmwareSil, EpisodesEqualPolicyPlusApfWithClearanceRule) {
+  long long apf_cycles = 0;
+  for (Dataset d : {Dataset::k1d, Dataset::k2d, Dataset::k3d, Dataset::kCombined}) {
+    SCOPED_TRACE(dataset_name(d));
+    expect_same_episodes(kModel + "," + kApf + ",clearance=0.1,hold=5", d, 3, &apf_cycles);
+  }
+  EXPECT_GT(apf_cycles, 0) << "the comparison must include APF cycles";
+}
+
+TEST(FirmwareSil, EpisodesEqualPolicyPlusApfWithDefaults) {
+  long long apf_cycles = 0;
+  expect_same_episodes(kModel + "," + kApf, Dataset::k2d, 4, &apf_cycles);
+}
+
+TEST(FirmwareSil, KeepsCycleStatisticsAndReasons) {
+  FirmwareController c(firmware_config(kApf, -1.0f, 10));
+  RawInputs in = {};
+  const float q[6] = {2.54f, -1.57f, 1.57f, -1.57f, -1.57f, 0.0f};
+  for (int j = 0; j < 6; ++j) in.q[j] = q[j];
+  in.target[0] = 0.5f;
+  in.target[2] = 0.4f;
+  in.obstacle_centre[0] = 0.9f;
+  in.obstacle_centre[2] = 1.0f;
+  in.obstacle_radius = 0.05f;
+  double qdot[6];
+  for (int k = 0; k < 10; ++k) c.step(in, qdot);
+  EXPECT_EQ(c.state().stats.cycles, 10u);
+  EXPECT_GT(c.state().stats.max_ticks, 0u);  // nanoseconds of host time
+  EXPECT_GE(c.state().stats.max_ticks, firmware::cycle_stats_mean(c.state().stats));
+  EXPECT_EQ(c.state().reason_count[static_cast<int>(SupervisorReason::kNominal)], 10u);
+  c.reset();
+  EXPECT_EQ(c.state().stats.cycles, 0u);
+}
+
+TEST(FirmwareSil, EvalCommandRunsTheFirmware) {
+  const CommandResult r = run("eval --controller firmware:" + kModel + "," + kApf +
+                              " --dataset 2d --seeds 1 --episodes 2 --threads 2");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("uccess"), std::string::npos) << r.out;
+}
+
+TEST(FirmwareSil, EvalCommandRefusesWhatTheFirmwareCannotRun) {
+  // Another model than the one compiled in: named, with both hashes.
+  const std::string other = std::string(EVADE_BIN_DIR) + "/../firmware_sil_other.safetensors";
+  ASSERT_EQ(std::system((std::string(EVADE_BIN_DIR) +
+                         "/evade-model random --layout paper "
+                         "--hidden 8 --seed 3 --out " +
+                         other + " > /dev/null")
+                            .c_str()),
+            0);
+  CommandResult r = run("eval --controller firmware:" + other + "," + kApf +
+                        " --dataset 2d --seeds 1 --episodes 1");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("content hash"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(other), std::string::npos) << r.out;
+
+  r = run("eval --controller firmware:" + kModel + " --dataset 2d --seeds 1 --episodes 1");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("'firmware' needs MODEL.safetensors,PARAMS.json"), std::string::npos)
+      << r.out;
+
+  r = run("eval --controller firmware:" + kModel +
+          ",/nonexistent/apf.json --dataset 2d "
+          "--seeds 1 --episodes 1");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("/nonexistent/apf.json"), std::string::npos) << r.out;
+
+  r = run("eval --controller firmware:" + kModel + "," + kApf +
+          ",clearance=-1 --dataset 2d "
+          "--seeds 1 --episodes 1");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("clearance=-1"), std::string::npos) << r.out;
+
+  r = run("eval --controller firmware:/nonexistent/model.safetensors," + kApf +
+          " --dataset 2d --seeds 1 --episodes 1");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("/nonexistent/model.safetensors"), std::string::npos) << r.out;
+}
+
+}  // namespace
