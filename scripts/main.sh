@@ -1,17 +1,14 @@
 #!/usr/bin/env bash
-# Quick-start command 1: set-up, build, and run the main job: the Table II block on all four
-# datasets for the Ceres-fitted APF (models/apf_DATASET.json) and the scripted no-avoidance servo,
-# with a short protocol (2 seeds x 50 episodes, about a minute on 2 cores).
-# FULL=1 runs the full protocol (10 seeds x 100 episodes). The shipped policy joins once trained
-# (issue 8; models/policy.safetensors is still a seeded random placeholder).
+# Quick-start command 1: set-up, build (which generates the shipped policy's inference source),
+# and the main job: Table II on all four datasets for the shipped policy, the policy under the
+# supervisor with the APF fallback, the Ceres-fitted APF of each dataset and the scripted servo,
+# next to the paper's numbers. Short protocol by default (2 seeds x 100 episodes per dataset and
+# controller); FULL=1 runs the full one (10 seeds x 100 episodes, the numbers in docs/results.md).
+# Reports (JSON per run, table2.md) go to build/main_job/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 scripts/build.sh
-SEEDS=2 EPISODES=50
-if [[ "${FULL:-0}" == 1 ]]; then SEEDS=10 EPISODES=100; fi
-for dataset in 1d 2d 3d combined; do
-  build/bin/evade eval --controller "apf:models/apf_${dataset}.json" --dataset "$dataset" \
-    --seeds "$SEEDS" --episodes "$EPISODES" --threads 2
-  build/bin/evade eval --controller scripted --dataset "$dataset" --seeds "$SEEDS" --episodes "$EPISODES" --threads 2
-done
+SEEDS=2
+if [[ "${FULL:-0}" == 1 ]]; then SEEDS=10; fi
+/usr/bin/python3 scripts/table2.py --seeds "$SEEDS" --episodes 100 --out build/main_job

@@ -19,6 +19,10 @@ namespace {
 
 using evade::sac::Mat;
 constexpr double kEigenTolerance = 1e-5;
+// The trained shipped model is far steeper than freshly initialised ones (normalised inputs up to
+// the clip of 10, trained weights), so the same rounding differences reach the actions ~100x
+// larger (measured 2.6e-5); still four orders below any layout or weight-order mistake.
+constexpr double kTrainedTolerance = 1e-4;
 
 // The actor as a model file would hold it (what Trainer::export_policy writes).
 evade::PolicyModel model_from_agent(const evade::sac::SacAgent<float>& agent,
@@ -97,6 +101,23 @@ double max_difference(const Mat<float>& obs, const Mat<float>& eigen_actions, F 
   return worst;
 }
 
+// The trainer's deterministic actions for raw observations: the trainer normalises in double
+// (ObsNormalizer::normalize) before the actor; the generated code multiplies by
+// float(1 / sqrt(var + eps)) in float.
+Mat<float> trainer_actions(const evade::PolicyModel& model, const Mat<float>& raw) {
+  evade::sac::SacAgent<float> agent = agent_from_model(model);
+  Mat<float> normalised = raw;
+  if (model.has_obs_norm) {
+    for (Eigen::Index k = 0; k < raw.cols(); ++k)
+      for (int i = 0; i < model.obs_dim; ++i) {
+        const double z = (raw(i, k) - static_cast<double>(model.obs_mean[i])) /
+                         std::sqrt(static_cast<double>(model.obs_var[i]) + model.obs_norm_eps);
+        normalised(i, k) = static_cast<float>(std::clamp(z, -model.obs_clip, model.obs_clip));
+      }
+  }
+  return agent.deterministic_action(normalised);
+}
+
 TEST(PolicyVsEigen, ReferenceEvaluatorOnATrainerAgent) {
   evade::sac::SacOptions o;  // 20 -> 512 -> 256 -> 6, PyTorch initialisation
   evade::Rng rng(42);
@@ -113,32 +134,21 @@ TEST(PolicyVsEigen, ReferenceEvaluatorOnATrainerAgent) {
 TEST(PolicyVsEigen, GeneratedShippedPolicy) {
   const evade::PolicyModel model =
       evade::read_policy_model(EVADE_SOURCE_DIR "/models/policy.safetensors");
-  evade::sac::SacAgent<float> agent = agent_from_model(model);
-  const Mat<float> obs = random_observations(20, 2000, 8);
-  const Mat<float> eigen_actions = agent.deterministic_action(obs);
-  const double worst = max_difference(
-      obs, eigen_actions, [](const float* x, float* a) { evade_shipped_policy::policy(x, a); });
+  const Mat<float> obs = random_observations(model.obs_dim, 2000, 8);
+  const double worst =
+      max_difference(obs, trainer_actions(model, obs),
+                     [](const float* x, float* a) { evade_shipped_policy::policy(x, a); });
   std::printf("generated shipped policy vs Eigen: max |diff| = %.3g\n", worst);
-  EXPECT_LE(worst, kEigenTolerance);
+  EXPECT_LE(worst, kTrainedTolerance);
   // Not vacuous: the two really are different computations.
   EXPECT_GT(worst, 0.0);
 }
 
-// With normalisation the trainer normalises in double (ObsNormalizer::normalize) before the
-// actor; the generated code multiplies by float(1 / sqrt(var + eps)) in float.
 TEST(PolicyVsEigen, GeneratedRichPolicyWithNormalisation) {
   const evade::PolicyModel model = evade::read_policy_model(EVADE_TEST_RICH_MODEL);
   ASSERT_TRUE(model.has_obs_norm);
-  evade::sac::SacAgent<float> agent = agent_from_model(model);
   const Mat<float> raw = random_observations(32, 2000, 9);
-  Mat<float> normalised = raw;
-  for (Eigen::Index k = 0; k < raw.cols(); ++k)
-    for (int i = 0; i < 32; ++i) {
-      const double z = (raw(i, k) - static_cast<double>(model.obs_mean[i])) /
-                       std::sqrt(static_cast<double>(model.obs_var[i]) + model.obs_norm_eps);
-      normalised(i, k) = static_cast<float>(std::clamp(z, -model.obs_clip, model.obs_clip));
-    }
-  const Mat<float> eigen_actions = agent.deterministic_action(normalised);
+  const Mat<float> eigen_actions = trainer_actions(model, raw);
   const double worst = max_difference(
       raw, eigen_actions, [](const float* x, float* a) { codegen_test_rich::policy(x, a); });
   std::printf("generated rich policy (normalised) vs Eigen: max |diff| = %.3g\n", worst);
