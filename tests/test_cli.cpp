@@ -1,32 +1,19 @@
 // The `evade` command line: fk output and its bad-input handling.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-#include <array>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "evade/runtime/kinematics.hpp"
+#include "evade_cli_test_util.hpp"
 
 namespace {
 
-struct CommandResult {
-  int status;
-  std::string out;  // stdout and stderr
-};
+using evade_test::CommandResult;
 
 CommandResult run(const std::string& args) {
-  const std::string cmd = std::string(EVADE_BIN_DIR) + "/evade " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  CommandResult r{-1, ""};
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  return evade_test::run_evade(args);
 }
 
 TEST(CliFk, JsonMatchesLibrary) {

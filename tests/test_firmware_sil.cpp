@@ -4,9 +4,7 @@
 // evaluator: bit-identical by docs/arithmetic.md), with the clearance rule on (APF cycles) and
 // off. And `evade eval --controller firmware:...` works and refuses what it cannot run.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -15,6 +13,7 @@
 #include "evade/train/evaluator.hpp"
 #include "evade/train/firmware_controller.hpp"
 #include "evade/train/sim_model.hpp"
+#include "evade_cli_test_util.hpp"
 
 namespace {
 
@@ -28,22 +27,10 @@ std::shared_ptr<const SimModel> model() {
   return m;
 }
 
-struct CommandResult {
-  int status;
-  std::string out;  // stdout and stderr
-};
+using evade_test::CommandResult;
 
 CommandResult run(const std::string& args) {
-  const std::string cmd = std::string(EVADE_BIN_DIR) + "/evade " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  CommandResult r{-1, ""};
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  return evade_test::run_evade(args);
 }
 
 // Evaluates firmware:ARGS and policy+apf:ARGS on `dataset`; every episode must be identical.

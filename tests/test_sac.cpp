@@ -32,6 +32,29 @@ void for_each_param(Mlp<double>& net, const std::function<void(double&, double g
   }
 }
 
+// Central differences of loss() with respect to every parameter of net (same visiting order as
+// for_each_param), and the gradients the network stored in its last backward pass.
+std::vector<double> numeric_gradient(Mlp<double>& net, const std::function<double()>& loss,
+                                     double h = 1e-6) {
+  std::vector<double> g;
+  for_each_param(net, [&](double& p, double) {
+    const double keep = p;
+    p = keep + h;
+    const double lp = loss();
+    p = keep - h;
+    const double lm = loss();
+    p = keep;
+    g.push_back((lp - lm) / (2 * h));
+  });
+  return g;
+}
+
+std::vector<double> stored_gradient(Mlp<double> net) {
+  std::vector<double> g;
+  for_each_param(net, [&](double&, double grad) { g.push_back(grad); });
+  return g;
+}
+
 TEST(Mlp, BackwardMatchesCentralDifferences) {
   Rng rng(3);
   Mlp<double> net({5, 7, 6, 3}, false);
@@ -140,10 +163,8 @@ struct Sample {
   double reward, done;
 };
 
-// Squashed Gaussian written out for one sample: returns action and log-prob.
-void actor_scalar(const SacAgent<double>& ag, const std::vector<double>& obs,
-                  const std::vector<double>& eps, std::vector<double>* action, double* logp) {
-  // The latent layers all end in ReLU (mlp_scalar leaves the last layer linear, so loop here).
+// Actor head [mu; raw log_std] for one observation, written out with scalar loops.
+std::vector<double> head_scalar(const SacAgent<double>& ag, const std::vector<double>& obs) {
   std::vector<double> a = obs;
   for (const Linear<double>& l : ag.actor_latent.layers) {
     std::vector<double> z(l.W.rows());
@@ -156,6 +177,13 @@ void actor_scalar(const SacAgent<double>& ag, const std::vector<double>& obs,
   }
   std::vector<double> head;
   mlp_scalar(ag.actor_head, a, &head);
+  return head;
+}
+
+// Squashed Gaussian written out for one sample: returns action and log-prob.
+void actor_scalar(const SacAgent<double>& ag, const std::vector<double>& obs,
+                  const std::vector<double>& eps, std::vector<double>* action, double* logp) {
+  const std::vector<double> head = head_scalar(ag, obs);
   const int A = ag.options.act_dim;
   action->resize(A);
   *logp = 0;
@@ -172,23 +200,6 @@ std::vector<double> cat(const std::vector<double>& a, const std::vector<double>&
   std::vector<double> r = a;
   r.insert(r.end(), b.begin(), b.end());
   return r;
-}
-
-// Actor head [mu; raw log_std] for one observation, written out with scalar loops.
-std::vector<double> head_scalar(const SacAgent<double>& ag, const std::vector<double>& obs) {
-  std::vector<double> a = obs;
-  for (const Linear<double>& l : ag.actor_latent.layers) {
-    std::vector<double> z(l.W.rows());
-    for (int r = 0; r < l.W.rows(); ++r) {
-      double s = l.b[r];
-      for (int c = 0; c < l.W.cols(); ++c) s += l.W(r, c) * a[c];
-      z[r] = std::fmax(s, 0.0);
-    }
-    a = z;
-  }
-  std::vector<double> head;
-  mlp_scalar(ag.actor_head, a, &head);
-  return head;
 }
 
 TEST(SacBehaviourCloning, LossAndGradientMatchTheGaussianLikelihood) {
@@ -221,22 +232,12 @@ TEST(SacBehaviourCloning, LossAndGradientMatchTheGaussianLikelihood) {
   };
   EXPECT_NEAR(loss, nll(before), 1e-12);
   SacAgent<double> probe = before;
-  const double h = 1e-6;
   double worst = 0;
   for (int net = 0; net < 2; ++net) {
-    Mlp<double>& m = net == 0 ? probe.actor_latent : probe.actor_head;
-    Mlp<double> grads = net == 0 ? agent.actor_latent : agent.actor_head;
-    std::vector<double> numeric, analytic;
-    for_each_param(m, [&](double& p, double) {
-      const double keep = p;
-      p = keep + h;
-      const double lp = nll(probe);
-      p = keep - h;
-      const double lm = nll(probe);
-      p = keep;
-      numeric.push_back((lp - lm) / (2 * h));
-    });
-    for_each_param(grads, [&](double&, double g) { analytic.push_back(g); });
+    const std::vector<double> numeric = numeric_gradient(
+        net == 0 ? probe.actor_latent : probe.actor_head, [&] { return nll(probe); });
+    const std::vector<double> analytic =
+        stored_gradient(net == 0 ? agent.actor_latent : agent.actor_head);
     ASSERT_EQ(numeric.size(), analytic.size());
     for (size_t i = 0; i < numeric.size(); ++i)
       worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
@@ -338,26 +339,16 @@ TEST(SacUpdate, CloningTermAddsItsScaledGradientToTheActor) {
   };
   EXPECT_NEAR(l.bc, nll(before), 1e-12);
   SacAgent<double> probe = before;
-  const double h = 1e-6;
   double worst = 0;
   for (int net = 0; net < 2; ++net) {
-    Mlp<double>& m = net == 0 ? probe.actor_latent : probe.actor_head;
-    Mlp<double> gp = net == 0 ? plain.actor_latent : plain.actor_head;
-    Mlp<double> gc = net == 0 ? cloned.actor_latent : cloned.actor_head;
-    std::vector<double> numeric, with, without;
-    for_each_param(m, [&](double& p, double) {
-      const double keep = p;
-      p = keep + h;
-      const double lp = nll(probe);
-      p = keep - h;
-      const double lm = nll(probe);
-      p = keep;
-      numeric.push_back(lambda * (lp - lm) / (2 * h));
-    });
-    for_each_param(gp, [&](double&, double g) { without.push_back(g); });
-    for_each_param(gc, [&](double&, double g) { with.push_back(g); });
+    const std::vector<double> numeric = numeric_gradient(
+        net == 0 ? probe.actor_latent : probe.actor_head, [&] { return nll(probe); });
+    const std::vector<double> with =
+        stored_gradient(net == 0 ? cloned.actor_latent : cloned.actor_head);
+    const std::vector<double> without =
+        stored_gradient(net == 0 ? plain.actor_latent : plain.actor_head);
     for (size_t i = 0; i < numeric.size(); ++i)
-      worst = std::fmax(worst, std::fabs(with[i] - without[i] - numeric[i]));
+      worst = std::fmax(worst, std::fabs(with[i] - without[i] - lambda * numeric[i]));
   }
   EXPECT_LT(worst, 1e-7);
   EXPECT_EQ(cloned.q1.layers[0].W, plain.q1.layers[0].W);  // the critic step is unchanged
