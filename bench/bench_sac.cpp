@@ -10,12 +10,14 @@ namespace {
 using namespace evade;
 using namespace evade::sac;
 
-// state.range(0): Eigen GEMM threads (OpenMP).
+// state.range(0): threads (the twin critics run in parallel on 2; Eigen's GEMMs stay serial).
 void BM_SacUpdate(benchmark::State& state) {
-  Eigen::setNbThreads(static_cast<int>(state.range(0)));
+  Eigen::setNbThreads(1);
+  ThreadPool pool(static_cast<int>(state.range(0)));
   SacOptions o;  // obs 20, act 6, hidden 512/256
   Rng rng(1);
   SacAgent<float> agent(o, rng);
+  agent.set_pool(&pool);
   ReplayBuffer buffer(100000, o.obs_dim, o.act_dim);
   std::vector<float> obs(o.obs_dim), next(o.obs_dim), act(o.act_dim);
   for (int k = 0; k < 100000; ++k) {

@@ -214,6 +214,35 @@ TEST(SacTrainer, DivergenceStopsAndKeepsTheLastGoodCheckpoint) {
   EXPECT_EQ(again.steps(), 600);
 }
 
+// The twin critics on two threads compute exactly what one thread computes.
+TEST(SacAgent, TwinCriticsOnTwoThreadsGiveTheSameBits) {
+  SacOptions o;
+  o.hidden = {64, 32};
+  Rng init(3);
+  const SacAgent<float> start(o, init);
+  SacAgent<float> serial = start, threaded = start;
+  ThreadPool pool(2);
+  threaded.set_pool(&pool);
+  Rng rng(4);
+  for (int step = 0; step < 3; ++step) {
+    SacBatch<float> b;
+    b.obs = Mat<float>::Random(o.obs_dim, 32);
+    b.next_obs = Mat<float>::Random(o.obs_dim, 32);
+    b.act = Mat<float>::Random(o.act_dim, 32);
+    b.reward = Vec<float>::Random(32);
+    b.done = Vec<float>::Zero(32);
+    Mat<float> e1(o.act_dim, 32), e2(o.act_dim, 32);
+    for (Eigen::Index k = 0; k < e1.size(); ++k) e1.data()[k] = static_cast<float>(rng.normal());
+    for (Eigen::Index k = 0; k < e2.size(); ++k) e2.data()[k] = static_cast<float>(rng.normal());
+    const SacLosses a = serial.update(b, e1, e2), c = threaded.update(b, e1, e2);
+    EXPECT_EQ(a.critic, c.critic);
+    EXPECT_EQ(a.actor, c.actor);
+  }
+  EXPECT_EQ(agent_bits(serial), agent_bits(threaded));
+  EXPECT_NE(agent_bits(serial), agent_bits(start));
+  EXPECT_EQ(serial.log_alpha, threaded.log_alpha);
+}
+
 // Demonstrations: the warm-up phase is driven by the demonstrator (here the scripted servo on
 // an obstacle-free scene, which reaches almost always, where uniform actions never do), and the
 // behaviour-cloned actor reaches too.

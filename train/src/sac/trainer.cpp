@@ -96,6 +96,7 @@ Trainer::Trainer(TrainConfig config, std::string run_dir, std::shared_ptr<const 
       noise_rng_(Rng::stream(config_.seed, 0xE951)) {
   Rng init = Rng::stream(config_.seed, 0x1417);
   agent_ = SacAgent<float>(sac_options(config_), init);
+  agent_.set_pool(&pool_);  // the twin critics on the environment workers' threads
   Eigen::setNbThreads(config_.gemm_threads);
   std::filesystem::create_directories(run_dir_);
   const std::string cfg = config_.to_json() + "\n";

@@ -8,6 +8,8 @@
 //  * update order: entropy step, critic step on min of the target critics, actor step on min of
 //    the (just updated) critics, then Polyak. Unlike SB3, the actor step computes no critic weight
 //    gradients (they are never used), which saves two GEMMs per critic layer.
+//  * with a thread pool (set_pool), the two critics' passes run on two threads: they are
+//    independent, so the result is the same bits as on one thread.
 #pragma once
 
 #include <algorithm>
@@ -16,6 +18,7 @@
 
 #include "evade/train/sac/adam.hpp"
 #include "evade/train/sac/mlp.hpp"
+#include "evade/train/thread_pool.hpp"
 
 namespace evade::sac {
 
@@ -91,6 +94,9 @@ class SacAgent {
     alpha_opt.options = a;
   }
 
+  // Runs the twin critics' work on the pool (nullptr or one thread: in turn on this thread).
+  void set_pool(ThreadPool* pool) { pool_ = pool; }
+
   // Actor pass on obs with the given standard-normal noise (eps [act x B]).
   void actor_forward(const Mat<S>& obs, const Mat<S>& eps, ActorPass<S>* p) {
     const int A = options.act_dim;
@@ -162,9 +168,9 @@ class SacAgent {
     x_next_.resize(D + A, B);
     x_next_.topRows(D) = b.next_obs;
     x_next_.bottomRows(A) = next.action;
-    const Mat<S> tq1 = q1_target.forward(x_next_);
-    const Mat<S> tq2 = q2_target.forward(x_next_);
-    const Vec<S> next_v = (tq1.cwiseMin(tq2).transpose() - S(alpha) * next.log_prob);
+    Mat<S> tq[2];
+    for_each_critic([&](int i) { tq[i] = target_critic(i).forward(x_next_); });
+    const Vec<S> next_v = (tq[0].cwiseMin(tq[1]).transpose() - S(alpha) * next.log_prob);
     const Vec<S> y =
         b.reward +
         (S(options.gamma) * (Vec<S>::Ones(B) - b.done).array() * next_v.array()).matrix();
@@ -173,20 +179,17 @@ class SacAgent {
     x_data_.resize(D + A, B);
     x_data_.topRows(D) = b.obs;
     x_data_.bottomRows(A) = b.act;
-    const Mat<S> cq1 = q1.forward(x_data_);
-    const Mat<S> d1 = (cq1 - y.transpose()) * inv_b;
-    q1.backward(d1, true, nullptr);
-    const Mat<S> cq2 = q2.forward(x_data_);
-    const Mat<S> d2 = (cq2 - y.transpose()) * inv_b;
-    q2.backward(d2, true, nullptr);
-    out.critic = 0.5 * static_cast<double>(((cq1 - y.transpose()).array().square().mean() +
-                                            (cq2 - y.transpose()).array().square().mean()));
-    out.mean_q = static_cast<double>(cq1.mean());
-    q1_opt.step(&q1);
-    q2_opt.step(&q2);
+    Mat<S> cq[2];
+    for_each_critic([&](int i) {
+      cq[i] = critic(i).forward(x_data_);
+      critic(i).backward((cq[i] - y.transpose()) * inv_b, true, nullptr);
+      critic_opt(i).step(&critic(i));
+    });
+    out.critic = 0.5 * static_cast<double>(((cq[0] - y.transpose()).array().square().mean() +
+                                            (cq[1] - y.transpose()).array().square().mean()));
+    out.mean_q = static_cast<double>(cq[0].mean());
     if (!train_actor) {
-      polyak_update(q1, &q1_target, S(options.tau));
-      polyak_update(q2, &q2_target, S(options.tau));
+      for_each_critic([&](int i) { polyak_update(critic(i), &target_critic(i), S(options.tau)); });
       return out;
     }
 
@@ -195,8 +198,10 @@ class SacAgent {
     x_pi_.topRows(D) = b.obs;
     x_pi_.bottomRows(A) = pi.action.leftCols(B);
     // Each critic keeps its own forward cache, so both can be evaluated before either backward.
-    const Mat<S> p1 = q1.forward(x_pi_);
-    const Mat<S> p2 = q2.forward(x_pi_);
+    Mat<S> pq[2];
+    for_each_critic([&](int i) { pq[i] = critic(i).forward(x_pi_); });
+    const Mat<S>& p1 = pq[0];
+    const Mat<S>& p2 = pq[1];
     Mat<S> g1 = Mat<S>::Zero(1, B), g2 = Mat<S>::Zero(1, B);
     double actor_loss = 0;
     for (Eigen::Index k = 0; k < B; ++k) {
@@ -206,10 +211,9 @@ class SacAgent {
                     static_cast<double>(first ? p1(0, k) : p2(0, k));
     }
     out.actor = actor_loss / static_cast<double>(B);
-    Mat<S> dx1, dx2;
-    q1.backward(g1, false, &dx1);
-    q2.backward(g2, false, &dx2);
-    const Mat<S> da = dx1.bottomRows(A) + dx2.bottomRows(A);
+    Mat<S> dx[2];
+    for_each_critic([&](int i) { critic(i).backward(i == 0 ? g1 : g2, false, &dx[i]); });
+    const Mat<S> da = dx[0].bottomRows(A) + dx[1].bottomRows(A);
 
     const Mat<S> act_pi = pi.action.leftCols(B);
     const Mat<S> one_minus_a2 = (S(1) - act_pi.array().square()).matrix();
@@ -245,8 +249,7 @@ class SacAgent {
     latent_opt.step(&actor_latent);
     head_opt.step(&actor_head);
 
-    polyak_update(q1, &q1_target, S(options.tau));
-    polyak_update(q2, &q2_target, S(options.tau));
+    for_each_critic([&](int i) { polyak_update(critic(i), &target_critic(i), S(options.tau)); });
     return out;
   }
 
@@ -300,6 +303,21 @@ class SacAgent {
   ScalarAdam alpha_opt;
 
  private:
+  Mlp<S>& critic(int i) { return i == 0 ? q1 : q2; }
+  Mlp<S>& target_critic(int i) { return i == 0 ? q1_target : q2_target; }
+  Adam<S>& critic_opt(int i) { return i == 0 ? q1_opt : q2_opt; }
+  // fn(0) and fn(1), one per critic: on two threads when the pool has them.
+  template <class F>
+  void for_each_critic(const F& fn) {
+    if (pool_ != nullptr && pool_->size() > 1) {
+      pool_->parallel_for(2, [&](int i, int) { fn(i); });
+    } else {
+      fn(0);
+      fn(1);
+    }
+  }
+
+  ThreadPool* pool_ = nullptr;
   ActorPass<S> pi_;
   Mat<S> x_next_, x_data_, x_pi_, obs_cat_, eps_cat_;
 };
