@@ -180,6 +180,24 @@ std::vector<double> head_scalar(const SacAgent<double>& ag, const std::vector<do
   return head;
 }
 
+// The cloning loss written out per sample: negative log-likelihood of atanh(clip(a, 0.995))
+// under N(mu, sigma) of the actor's head, sigma from the clamped log-std, mean over samples.
+double cloning_nll(const SacAgent<double>& ag, const MatD& obs, const MatD& act) {
+  double sum = 0;
+  for (Eigen::Index k = 0; k < obs.cols(); ++k) {
+    const MatD column = obs.col(k);
+    const std::vector<double> head =
+        head_scalar(ag, std::vector<double>(column.data(), column.data() + column.size()));
+    const int A = ag.options.act_dim;
+    for (int j = 0; j < A; ++j) {
+      const double u = std::atanh(std::clamp(act(j, k), -0.995, 0.995));
+      const double ls = std::clamp(head[A + j], -20.0, 2.0);
+      sum += 0.5 * (u - head[j]) * (u - head[j]) / std::exp(2 * ls) + ls;
+    }
+  }
+  return sum / static_cast<double>(obs.cols());
+}
+
 // Squashed Gaussian written out for one sample: returns action and log-prob.
 void actor_scalar(const SacAgent<double>& ag, const std::vector<double>& obs,
                   const std::vector<double>& eps, std::vector<double>* action, double* logp) {
@@ -217,19 +235,7 @@ TEST(SacBehaviourCloning, LossAndGradientMatchTheGaussianLikelihood) {
   act(0, 1) = 1.0;  // saturated demonstration: clipped to 0.995 before atanh
   const double loss = agent.bc_update(obs, act);
 
-  // Negative log-likelihood of atanh(a) under N(mu, sigma), written out per sample.
-  auto nll = [&](const SacAgent<double>& a) {
-    double l = 0;
-    for (int k = 0; k < B; ++k) {
-      const std::vector<double> head = head_scalar(a, {obs(0, k), obs(1, k), obs(2, k)});
-      for (int j = 0; j < 2; ++j) {
-        const double u = std::atanh(std::clamp(act(j, k), -0.995, 0.995));
-        const double ls = std::clamp(head[2 + j], -20.0, 2.0);
-        l += 0.5 * (u - head[j]) * (u - head[j]) / std::exp(2 * ls) + ls;
-      }
-    }
-    return l / B;
-  };
+  auto nll = [&](const SacAgent<double>& a) { return cloning_nll(a, obs, act); };
   EXPECT_NEAR(loss, nll(before), 1e-12);
   SacAgent<double> probe = before;
   double worst = 0;
@@ -325,18 +331,7 @@ TEST(SacUpdate, CloningTermAddsItsScaledGradientToTheActor) {
         std::fabs(std::fmin(mlp_scalar(plain.q1, cat(s, act)), mlp_scalar(plain.q2, cat(s, act))));
   }
   const double lambda = w * mean_abs_q / 4;
-  auto nll = [&](const SacAgent<double>& a) {
-    double sum = 0;
-    for (int k = 0; k < 3; ++k) {
-      const std::vector<double> head =
-          head_scalar(a, {demo.obs(0, k), demo.obs(1, k), demo.obs(2, k)});
-      for (int j = 0; j < 2; ++j) {
-        const double u = std::atanh(demo.act(j, k)), ls = std::clamp(head[2 + j], -20.0, 2.0);
-        sum += 0.5 * (u - head[j]) * (u - head[j]) / std::exp(2 * ls) + ls;
-      }
-    }
-    return sum / 3;
-  };
+  auto nll = [&](const SacAgent<double>& a) { return cloning_nll(a, demo.obs, demo.act); };
   EXPECT_NEAR(l.bc, nll(before), 1e-12);
   SacAgent<double> probe = before;
   double worst = 0;
