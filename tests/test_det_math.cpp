@@ -6,18 +6,15 @@
 #include <cstring>
 
 #include "evade/runtime/det_math.hpp"
+#include "evade/runtime/float_bits.hpp"
 
 namespace {
 
 uint32_t bits(float v) {
-  uint32_t u;
-  std::memcpy(&u, &v, sizeof u);
-  return u;
+  return evade::float_bits(v);
 }
 float from_bits(uint32_t u) {
-  float v;
-  std::memcpy(&v, &u, sizeof v);
-  return v;
+  return evade::float_from_bits(u);
 }
 
 TEST(DetSinCos, ErrorBoundOverFourPi) {

@@ -8,18 +8,15 @@
 #include <limits>
 
 #include "evade/runtime/det_tanh.hpp"
+#include "evade/runtime/float_bits.hpp"
 
 namespace {
 
 uint32_t bits(float v) {
-  uint32_t u;
-  std::memcpy(&u, &v, sizeof u);
-  return u;
+  return evade::float_bits(v);
 }
 float from_bits(uint32_t u) {
-  float v;
-  std::memcpy(&v, &u, sizeof v);
-  return v;
+  return evade::float_from_bits(u);
 }
 
 double error(float x) {

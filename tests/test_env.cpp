@@ -133,6 +133,36 @@ TEST(EpisodeRules, TimeoutAfterMaxStepsWithoutTerminalReward) {
   EXPECT_NEAR(env.episode_return(), sum, 1e-9);
 }
 
+TEST(EpisodeRules, ReturnBoundIsTheBestEpisode) {
+  const RewardWeights w;  // defaults: alpha 1, n 1, beta 1, gamma 100, delta 1, epsilon 1
+  // Undiscounted, the best episode sits at the target for T - 1 steps and succeeds on the last:
+  // T - 1 running steps of alpha, then alpha + beta * 0 + gamma.
+  EXPECT_NEAR(max_discounted_return(w, 1.0), (spec::kMaxSteps - 1) * 1.0 + 1.0 + 100.0, 1e-9);
+  // Discount 0: only the first step counts, and the best first step is a success.
+  EXPECT_NEAR(max_discounted_return(w, 0.0), 1.0 + (spec::kMaxSteps - 1) + 100.0, 1e-9);
+  // Discounted 0.99, an early success is best: bound near the step-1 success, above any later one.
+  const double b = max_discounted_return(w, 0.99);
+  EXPECT_GE(b, 1.0 + (spec::kMaxSteps - 1) + 100.0);
+  EXPECT_LT(b, 1.0 + spec::kMaxSteps + 100.0);
+
+  // A real episode's discounted return stays under the bound: the servo's reach without obstacle.
+  ReachEnv env(model(), quiet_options());
+  const double target[3] = {0.6, -0.4, 0.2};
+  env.reset(hand_built(spec::kStartPose, target, kFar, 0.05));
+  ScriptedController servo;
+  double discounted = 0, weight = 1;
+  StepResult r{0, Outcome::kRunning};
+  while (r.outcome == Outcome::kRunning) {
+    double qdot[ur5e::kNumJoints];
+    servo.step(env.inputs(), qdot);
+    r = env.step_velocity(qdot);
+    discounted += weight * r.reward;
+    weight *= 0.99;
+  }
+  EXPECT_EQ(r.outcome, Outcome::kSuccess);
+  EXPECT_LT(discounted, b);
+}
+
 TEST(Scripted, ReachesEveryTargetWithoutObstacle) {
   EvalOptions o;
   o.dataset = Dataset::kCombined;

@@ -163,6 +163,41 @@ struct Sample {
   double reward, done;
 };
 
+// A batch of B random samples (3 observations, 2 actions; sample 2 terminal), kept both as
+// columns for the agent and per sample for the written-out losses.
+void random_batch(int B, Rng& rng, std::vector<Sample>* samples, SacBatch<double>* batch,
+                  MatD* eps_pi, MatD* eps_next) {
+  samples->assign(B, Sample{});
+  batch->obs.resize(3, B);
+  batch->act.resize(2, B);
+  batch->next_obs.resize(3, B);
+  batch->reward.resize(B);
+  batch->done.resize(B);
+  eps_pi->resize(2, B);
+  eps_next->resize(2, B);
+  for (int k = 0; k < B; ++k) {
+    Sample& s = (*samples)[k];
+    for (int i = 0; i < 3; ++i) {
+      s.obs.push_back(rng.normal());
+      s.next_obs.push_back(rng.normal());
+      batch->obs(i, k) = s.obs[i];
+      batch->next_obs(i, k) = s.next_obs[i];
+    }
+    for (int j = 0; j < 2; ++j) {
+      s.act.push_back(rng.uniform(-1, 1));
+      s.eps_pi.push_back(rng.normal());
+      s.eps_next.push_back(rng.normal());
+      batch->act(j, k) = s.act[j];
+      (*eps_pi)(j, k) = s.eps_pi[j];
+      (*eps_next)(j, k) = s.eps_next[j];
+    }
+    s.reward = rng.normal();
+    s.done = k == 2 ? 1.0 : 0.0;
+    batch->reward[k] = s.reward;
+    batch->done[k] = s.done;
+  }
+}
+
 // Actor head [mu; raw log_std] for one observation, written out with scalar loops.
 std::vector<double> head_scalar(const SacAgent<double>& ag, const std::vector<double>& obs) {
   std::vector<double> a = obs;
@@ -349,6 +384,48 @@ TEST(SacUpdate, CloningTermAddsItsScaledGradientToTheActor) {
   EXPECT_EQ(cloned.q1.layers[0].W, plain.q1.layers[0].W);  // the critic step is unchanged
 }
 
+TEST(SacUpdate, BootstrapValueIsClippedAtTheSoftReturnBound) {
+  Rng rng(23);
+  SacOptions o;
+  o.obs_dim = 3;
+  o.act_dim = 2;
+  o.hidden = {6};
+  o.init_log_alpha = std::log(0.3);
+  SacAgent<double> loose(o, rng);
+  // Target critics that over-estimate by far, as in a diverging run.
+  loose.q1_target.layers.back().b[0] += 60.0;
+  loose.q2_target.layers.back().b[0] += 60.0;
+  SacAgent<double> clipped = loose;
+  clipped.options.max_return = 1.0;
+  const double cap = 1.0 + 0.3 * 2 * std::log(2.0) / (1 - 0.99);  // 42.6 < 60
+  const SacAgent<double> before = loose;
+
+  std::vector<Sample> samples;
+  SacBatch<double> batch;
+  MatD eps_pi, eps_next;
+  random_batch(5, rng, &samples, &batch, &eps_pi, &eps_next);
+  auto critic_loss = [&](double bound) {
+    double l = 0;
+    for (const Sample& s : samples) {
+      std::vector<double> na;
+      double nlogp;
+      actor_scalar(before, s.next_obs, s.eps_next, &na, &nlogp);
+      const double tq = std::fmin(mlp_scalar(before.q1_target, cat(s.next_obs, na)),
+                                  mlp_scalar(before.q2_target, cat(s.next_obs, na)));
+      const double y = s.reward + (1 - s.done) * 0.99 * (std::fmin(tq, bound) - 0.3 * nlogp);
+      const double e1 = mlp_scalar(before.q1, cat(s.obs, s.act)) - y,
+                   e2 = mlp_scalar(before.q2, cat(s.obs, s.act)) - y;
+      l += e1 * e1 + e2 * e2;
+    }
+    return 0.5 * l / static_cast<double>(samples.size());
+  };
+  const double loss_loose = loose.update(batch, eps_pi, eps_next).critic;
+  const double loss_clipped = clipped.update(batch, eps_pi, eps_next).critic;
+  EXPECT_NEAR(loss_loose, critic_loss(INFINITY), 1e-9);
+  EXPECT_NEAR(loss_clipped, critic_loss(cap), 1e-9);
+  EXPECT_GT(loss_loose, loss_clipped + 100.0);  // the bound did bite
+}
+
 TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
   Rng rng(21);
   SacOptions o;
@@ -364,35 +441,10 @@ TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
   const SacAgent<double> before = agent;
 
   const int B = 5;
-  std::vector<Sample> samples(B);
+  std::vector<Sample> samples;
   SacBatch<double> batch;
-  batch.obs.resize(3, B);
-  batch.act.resize(2, B);
-  batch.next_obs.resize(3, B);
-  batch.reward.resize(B);
-  batch.done.resize(B);
-  MatD eps_pi(2, B), eps_next(2, B);
-  for (int k = 0; k < B; ++k) {
-    Sample& s = samples[k];
-    for (int i = 0; i < 3; ++i) {
-      s.obs.push_back(rng.normal());
-      s.next_obs.push_back(rng.normal());
-      batch.obs(i, k) = s.obs[i];
-      batch.next_obs(i, k) = s.next_obs[i];
-    }
-    for (int j = 0; j < 2; ++j) {
-      s.act.push_back(rng.uniform(-1, 1));
-      s.eps_pi.push_back(rng.normal());
-      s.eps_next.push_back(rng.normal());
-      batch.act(j, k) = s.act[j];
-      eps_pi(j, k) = s.eps_pi[j];
-      eps_next(j, k) = s.eps_next[j];
-    }
-    s.reward = rng.normal();
-    s.done = k == 2 ? 1.0 : 0.0;
-    batch.reward[k] = s.reward;
-    batch.done[k] = s.done;
-  }
+  MatD eps_pi, eps_next;
+  random_batch(B, rng, &samples, &batch, &eps_pi, &eps_next);
   const SacLosses losses = agent.update(batch, eps_pi, eps_next);
 
   const double alpha = 0.3;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -167,6 +168,15 @@ TEST(SacTrainer, KilledAndResumedRunEqualsUninterruptedRun) {
   EXPECT_EQ(pa.mu_w, pb.mu_w);
   EXPECT_EQ(pa.obs_mean, pb.obs_mean);
   EXPECT_TRUE(pa.has_obs_norm);
+  // Every checkpoint's export is kept under snapshots/, named by step; the last is the final one.
+  char last[64];
+  std::snprintf(last, sizeof last, "/snapshots/policy_%09ld.safetensors", straight.steps());
+  EXPECT_EQ(read_policy_model(root + "/straight" + last).weights, pa.weights);
+  // The killed run checkpointed at 1,200 steps and at the end: two snapshots.
+  int snapshots = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(root + "/resumed/snapshots"))
+    snapshots += entry.path().extension() == ".safetensors";
+  EXPECT_EQ(snapshots, 2);
 }
 
 TEST(SacTrainer, SameSeedSameRun) {

@@ -10,27 +10,13 @@ EVADE_STRICT_FP_FILE
 #include <cstdint>
 #include <limits>
 
+#include "evade/runtime/splitmix64.hpp"
+
 namespace evade {
 namespace {
 
 constexpr uint64_t kGoldenSeed = 0x65766164652d6731ull;  // "evade-g1"
 constexpr int kUniformCases = 8;
-
-class SplitMix64 {
- public:
-  explicit SplitMix64(uint64_t seed) : state_(seed) {}
-  uint64_t next() {
-    uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double unit() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * unit(); }
-
- private:
-  uint64_t state_;
-};
 
 std::vector<float> uniform_vector(SplitMix64& rng, int n, double lo, double hi) {
   std::vector<float> v(static_cast<size_t>(n));

@@ -1,6 +1,8 @@
 #include "evade/train/reach_env.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "evade/runtime/benchmark_spec.hpp"
@@ -13,6 +15,31 @@ namespace {
 // Where a disabled obstacle is parked: far below the floor, outside every influence radius.
 constexpr double kParkedObstacle[3] = {0.0, 0.0, -10.0};
 }  // namespace
+
+double step_reward(const RewardWeights& w, double d, Outcome outcome, int steps) {
+  double reward = w.alpha * std::pow(1.0 - d, 2 * w.n + 1);
+  const double remaining = spec::kMaxSteps - steps;
+  if (outcome == Outcome::kSuccess) reward += w.beta * remaining + w.gamma;
+  if (is_collision(outcome)) reward -= w.delta * remaining;
+  if (outcome == Outcome::kBoundary) reward -= w.epsilon * remaining;
+  return reward;
+}
+
+double max_discounted_return(const RewardWeights& w, double discount) {
+  // The per-step term is largest at d = 0 (weights are non-negative). An episode that ends at
+  // step K earns sum_{k<K} discount^(k-1) r_running + discount^(K-1) r_end(K); a state later in
+  // an episode has fewer steps left and a smaller terminal term, so this bounds every state.
+  const Outcome ends[] = {Outcome::kSuccess, Outcome::kCollisionObstacle, Outcome::kBoundary,
+                          Outcome::kTimeout};
+  double best = -std::numeric_limits<double>::infinity();
+  double running = 0.0, weight = 1.0;  // sum of the steps before K, discount^(K-1)
+  for (int k = 1; k <= spec::kMaxSteps; ++k) {
+    for (Outcome end : ends) best = std::max(best, running + weight * step_reward(w, 0.0, end, k));
+    running += weight * step_reward(w, 0.0, Outcome::kRunning, k);
+    weight *= discount;
+  }
+  return best;
+}
 
 const char* outcome_name(Outcome outcome) {
   switch (outcome) {
@@ -139,15 +166,10 @@ StepResult ReachEnv::step_action(const double action[ur5e::kNumJoints]) {
   if (clearance < min_clearance_) min_clearance_ = clearance;
   if (outcome == Outcome::kRunning && steps_ >= spec::kMaxSteps) outcome = Outcome::kTimeout;
 
-  const RewardWeights& w = options_.reward;
   const double d = std::sqrt((ee_[0] - episode_.target[0]) * (ee_[0] - episode_.target[0]) +
                              (ee_[1] - episode_.target[1]) * (ee_[1] - episode_.target[1]) +
                              (ee_[2] - episode_.target[2]) * (ee_[2] - episode_.target[2]));
-  double reward = w.alpha * std::pow(1.0 - d, 2 * w.n + 1);
-  const double remaining = spec::kMaxSteps - steps_;
-  if (outcome == Outcome::kSuccess) reward += w.beta * remaining + w.gamma;
-  if (is_collision(outcome)) reward -= w.delta * remaining;
-  if (outcome == Outcome::kBoundary) reward -= w.epsilon * remaining;
+  const double reward = step_reward(options_.reward, d, outcome, steps_);
   return_ += reward;
   outcome_ = outcome;
 

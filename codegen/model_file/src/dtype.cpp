@@ -4,6 +4,8 @@
 #include <cstring>
 #include <limits>
 
+#include "evade/runtime/float_bits.hpp"
+
 namespace evade {
 namespace {
 
@@ -32,12 +34,6 @@ constexpr DtypeInfo kDtypes[] = {
 uint64_t load_le(const uint8_t* bytes, size_t count) {
   uint64_t value = 0;
   for (size_t i = 0; i < count; ++i) value |= uint64_t{bytes[i]} << (8 * i);
-  return value;
-}
-
-float float_from_bits(uint32_t bits) {
-  float value;
-  std::memcpy(&value, &bits, sizeof(value));
   return value;
 }
 

@@ -4,34 +4,14 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "evade/runtime/splitmix64.hpp"
+
 namespace evade {
 namespace {
 
-// SplitMix64 (Steele, Lea, Flood 2014): tiny, full-period, identical on every platform.
-class SplitMix64 {
- public:
-  explicit SplitMix64(uint64_t seed) : state_(seed) {}
-
-  uint64_t next() {
-    uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-
-  // Uniform in [0, 1) with 53 random bits; exact in double.
-  double unit() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-
-  // Uniform in [lo, hi), rounded to float once.
-  float uniform(double lo, double hi) { return static_cast<float>(lo + (hi - lo) * unit()); }
-
- private:
-  uint64_t state_;
-};
-
 std::vector<float> uniform_values(SplitMix64& rng, size_t count, double lo, double hi) {
   std::vector<float> values(count);
-  for (float& value : values) value = rng.uniform(lo, hi);
+  for (float& value : values) value = static_cast<float>(rng.uniform(lo, hi));  // rounded once
   return values;
 }
 

@@ -50,6 +50,7 @@ std::string TrainConfig::to_json() const {
   j["critic_warmup_updates"] = critic_warmup_updates;
   j["bc_weight"] = bc_weight;
   j["reward_scale"] = reward_scale;
+  j["clip_q_targets"] = clip_q_targets;
   j["batch_size"] = batch_size;
   j["gamma"] = gamma;
   j["tau"] = tau;
@@ -119,6 +120,9 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
       c.bc_weight = get_number<double>(v, k, source, 0, 1e6);
     } else if (k == "reward_scale") {
       c.reward_scale = get_number<double>(v, k, source, 1e-6, 1e6);
+    } else if (k == "clip_q_targets") {
+      if (!v.is_boolean()) fail(source, k, "must be true or false");
+      c.clip_q_targets = v.get<bool>();
     } else if (k == "batch_size") {
       c.batch_size = get_number<int>(v, k, source, 1, 65536);
     } else if (k == "gamma") {

@@ -61,6 +61,7 @@ SacOptions sac_options(const TrainConfig& c) {
   o.lr = c.lr;
   o.target_entropy = c.target_entropy;
   o.init_log_alpha = c.init_log_alpha;
+  if (c.clip_q_targets) o.max_return = c.reward_scale * max_discounted_return(c.reward, c.gamma);
   return o;
 }
 
@@ -97,6 +98,9 @@ Trainer::Trainer(TrainConfig config, std::string run_dir, std::shared_ptr<const 
   Rng init = Rng::stream(config_.seed, 0x1417);
   agent_ = SacAgent<float>(sac_options(config_), init);
   agent_.set_pool(&pool_);  // the twin critics on the environment workers' threads
+  if (config_.clip_q_targets)
+    std::fprintf(stderr, "[%s] bootstrap values clipped at the return bound %.4g\n",
+                 config_.name.c_str(), agent_.options.max_return);
   Eigen::setNbThreads(config_.gemm_threads);
   std::filesystem::create_directories(run_dir_);
   const std::string cfg = config_.to_json() + "\n";
@@ -296,7 +300,14 @@ void Trainer::write_checkpoint() {
       if (!l.W.allFinite() || !l.b.allFinite())
         throw TrainingDiverged("non-finite weights at step " + std::to_string(steps_) +
                                "; the last good checkpoint is kept");
-  write_policy_model_atomic(run_dir_ + "/policy.safetensors", export_policy());
+  const PolicyModel policy = export_policy();
+  write_policy_model_atomic(run_dir_ + "/policy.safetensors", policy);
+  // Every export is kept (a few hundred KB each): SAC's last policy is not always its best, so
+  // the shipped one is chosen among them on validation seeds (scripts/validate_snapshots.py).
+  char name[64];
+  std::snprintf(name, sizeof name, "/snapshots/policy_%09ld.safetensors", steps_);
+  std::filesystem::create_directories(run_dir_ + "/snapshots");
+  write_policy_model_atomic(run_dir_ + name, policy);
   BinaryWriter nets;
   save_state(&nets, false);
   write_atomic(run_dir_ + "/networks.bin", nets.bytes().data(), nets.bytes().size());

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <string>
 
+#include "evade/runtime/float_bits.hpp"  // float_bits, float_from_bits
+
 namespace evade {
 
 // "0x1.921fb6p+1f", "-0x1p-3f", "0x0p+0f", "-0x0p+0f"; subnormals normalised ("0x1.8p-140f").
@@ -12,8 +14,5 @@ std::string hexfloat_literal(float value);
 
 // "0x3f800000u": a float's bits as an unsigned literal (golden data, NaN included).
 std::string bits_literal(float value);
-
-uint32_t float_bits(float value);
-float float_from_bits(uint32_t bits);
 
 }  // namespace evade

@@ -48,6 +48,14 @@ struct RewardWeights {
   double epsilon = 1.0;
 };
 
+// Eq. 3 for one control step: d is the EE-target distance after the step, steps the number of
+// steps taken so far (the step's own included), outcome the rule check's verdict.
+double step_reward(const RewardWeights& w, double d, Outcome outcome, int steps);
+
+// The largest discounted return any episode can earn from any state: every step at d = 0 and
+// the best terminal outcome at the best step. TD targets above it are over-estimates.
+double max_discounted_return(const RewardWeights& w, double discount);
+
 struct EnvOptions {
   bool obstacle = true;  // false: the obstacle is parked far away (reachability checks)
   bool observation_noise = true;

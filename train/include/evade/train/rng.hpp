@@ -1,6 +1,6 @@
 // Rng: the one random source of the host side. Seeded, platform-independent bit streams.
 //
-// The engine is SplitMix64 (Steele et al. 2014): tiny state, good statistics, and streams are
+// The engine is SplitMix64 (runtime/splitmix64.hpp): tiny state, good statistics; streams are
 // derived from (seed, stream id) by hashing, so episode k's randomness never depends on which
 // thread ran it or what ran before. Distributions are written out here, because the standard
 // library's distributions are implementation-defined.
@@ -9,11 +9,13 @@
 #include <cmath>
 #include <cstdint>
 
+#include "evade/runtime/splitmix64.hpp"
+
 namespace evade {
 
 class Rng {
  public:
-  explicit Rng(uint64_t seed) : state_(seed) {}
+  explicit Rng(uint64_t seed) : engine_(seed) {}
   // Independent stream for (seed, id): e.g. (evaluation seed, episode index).
   static Rng stream(uint64_t seed, uint64_t id) {
     Rng r(seed ^ (0x9E3779B97F4A7C15ull * (id + 1)));
@@ -21,15 +23,10 @@ class Rng {
     return Rng(r.next_u64() ^ id);
   }
 
-  uint64_t next_u64() {
-    uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
+  uint64_t next_u64() { return engine_.next(); }
   // Uniform in [0, 1) with 53 random bits.
-  double uniform() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+  double uniform() { return engine_.unit(); }
+  double uniform(double lo, double hi) { return engine_.uniform(lo, hi); }
   // Uniform integer in [0, n).
   uint64_t below(uint64_t n) { return static_cast<uint64_t>(uniform() * static_cast<double>(n)); }
   // Standard normal (Box-Muller, both values used).
@@ -50,7 +47,7 @@ class Rng {
   double normal(double mean, double std) { return mean + std * normal(); }
 
  private:
-  uint64_t state_;
+  SplitMix64 engine_;
   double spare_ = 0.0;
   bool has_spare_ = false;
 };

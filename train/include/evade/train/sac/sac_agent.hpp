@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "evade/train/sac/adam.hpp"
@@ -34,6 +35,10 @@ struct SacOptions {
   double log_std_min = -20.0;
   double log_std_max = 2.0;
   double tanh_eps = 1e-6;
+  // Upper bound on the discounted (reward-only) return; +inf = no clipping (SB3). The bootstrap
+  // value min Q'(s', a') is clipped at the soft value's bound max_return + alpha act_dim ln(2) /
+  // (1 - gamma): a tanh-squashed policy's entropy is at most the uniform distribution's.
+  double max_return = std::numeric_limits<double>::infinity();
 };
 
 // A training batch, one sample per column.
@@ -170,7 +175,12 @@ class SacAgent {
     x_next_.bottomRows(A) = next.action;
     Mat<S> tq[2];
     for_each_critic([&](int i) { tq[i] = target_critic(i).forward(x_next_); });
-    const Vec<S> next_v = (tq[0].cwiseMin(tq[1]).transpose() - S(alpha) * next.log_prob);
+    const double max_soft_value =
+        options.gamma < 1.0 ? options.max_return + alpha * A * std::log(2.0) / (1.0 - options.gamma)
+                            : std::numeric_limits<double>::infinity();
+    const Vec<S> next_q = tq[0].cwiseMin(tq[1]).transpose();
+    const Vec<S> next_v =
+        next_q.cwiseMin(static_cast<S>(max_soft_value)) - S(alpha) * next.log_prob;
     const Vec<S> y =
         b.reward +
         (S(options.gamma) * (Vec<S>::Ones(B) - b.done).array() * next_v.array()).matrix();

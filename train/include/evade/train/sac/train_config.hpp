@@ -32,6 +32,9 @@ struct TrainConfig {
   // (TD3+BC-style, relative to the batch's mean |Q|); 0 = plain SAC after the warm-up.
   double bc_weight = 0.0;
   double reward_scale = 1.0;  // rewards are multiplied by this before they enter the buffer
+  // Clip the critics' bootstrap values at the largest return eq. 3 allows (see SacOptions::
+  // max_return); false = SB3, no clipping.
+  bool clip_q_targets = false;
   int batch_size = 256;
   double gamma = 0.99;
   double tau = 0.005;
