@@ -70,7 +70,7 @@ void register_fit_apf(CLI::App& app) {
   cmd->add_option("--val-episodes", a.val_episodes, "Validation episodes per seed (default 100)");
   cmd->add_option("--threads", a.threads, "Evaluator threads for the validations (default 2)");
   cmd->add_option("--w-contact", a.w_contact,
-                  "Weight of the per-episode contact residual (default 10)");
+                  "Weight of the per-episode contact residual (default 1)");
   cmd->add_option("--margin", a.margin,
                   "Clearance under which the contact residual acts [m] (default 0.02)");
   cmd->add_option(
