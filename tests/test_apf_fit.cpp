@@ -229,6 +229,23 @@ TEST(ApfFit, DeterministicForASeed) {
     EXPECT_EQ(apf_param(d[1], i), apf_param(a.starts[1].initial, i));
 }
 
+TEST(ApfFit, WarmStartsComeFirstAndCountInTheBudget) {
+  ApfFitOptions o = tiny_fit_options();
+  o.starts = 3;  // screen = 0: no rollouts, the candidates are the hand-picked ones then draws
+  const std::vector<ApfParams<double>> plain = apf_fit_starts(o, {});
+  ApfParams<double> warm = known_params();
+  warm.d0 = 10.0;  // outside the admissible range: clipped like every start
+  o.warm_starts = {warm};
+  const std::vector<ApfParams<double>> with = apf_fit_starts(o, {});
+  ASSERT_EQ(plain.size(), 3u);
+  ASSERT_EQ(with.size(), 3u);
+  EXPECT_EQ(with[0].k_att, warm.k_att);
+  EXPECT_EQ(with[0].d0, 0.5);  // the upper end of d0's range
+  for (int k = 1; k < 3; ++k)  // then the candidates, in their order, one fewer
+    for (int i = 0; i < kApfNumParams; ++i)
+      EXPECT_EQ(apf_param(with[k], i), apf_param(plain[k - 1], i));
+}
+
 // --- parameter files -------------------------------------------------------------------------
 
 std::string write_temp(const std::string& name, const std::string& text) {

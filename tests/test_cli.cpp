@@ -80,6 +80,31 @@ TEST(CliEval, BadInputExitsNonZeroWithMessage) {
   }
 }
 
+TEST(CliFitApf, BadWarmStartsExitNonZeroWithMessageAndNoFile) {
+  const std::string out = testing::TempDir() + "/evade_fit_apf_never_written.json";
+  std::remove(out.c_str());
+  struct Case {
+    std::string args;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"fit-apf --dataset 2d --budget 1 --warm-start models/apf_1d.json --warm-start "
+       "models/apf_3d.json --out " +
+           out,
+       "--warm-start: 2 files exceed --budget 1"},
+      {"fit-apf --dataset 2d --warm-start /nonexistent/apf.json --out " + out,
+       "/nonexistent/apf.json"},
+  };
+  for (const Case& c : cases) {
+    const CommandResult r = run(c.args);
+    EXPECT_NE(r.status, 0) << c.args;
+    EXPECT_NE(r.out.find(c.message), std::string::npos) << c.args << " -> " << r.out;
+  }
+  std::FILE* f = std::fopen(out.c_str(), "r");
+  EXPECT_EQ(f, nullptr);
+  if (f) std::fclose(f);
+}
+
 TEST(CliEval, JsonReportHasTheDocumentedLayout) {
   const std::string path = testing::TempDir() + "/evade_eval_report.json";
   const CommandResult r =

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <utility>
+#include <vector>
 
 #include "evade/train/sac/adam.hpp"
 #include "evade/train/sac/mlp.hpp"
@@ -22,6 +24,15 @@ MatD random_matrix(int r, int c, Rng& rng, double scale = 1.0) {
   MatD m(r, c);
   for (Eigen::Index k = 0; k < m.size(); ++k) m.data()[k] = scale * rng.normal();
   return m;
+}
+
+// Options of a small agent for the written-out checks (SacOptions' other defaults kept).
+SacOptions small_options(int obs_dim, int act_dim, std::vector<int> hidden) {
+  SacOptions o;
+  o.obs_dim = obs_dim;
+  o.act_dim = act_dim;
+  o.hidden = std::move(hidden);
+  return o;
 }
 
 // Visits every parameter of the network (weights, then biases, layer by layer).
@@ -112,10 +123,7 @@ TEST(Adam, TwoStepsMatchTheFormula) {
 
 TEST(SacActor, LogProbMatchesChangeOfVariables) {
   Rng rng(11);
-  SacOptions o;
-  o.obs_dim = 4;
-  o.act_dim = 3;
-  o.hidden = {8};
+  SacOptions o = small_options(4, 3, {8});
   SacAgent<double> agent(o, rng);
   const MatD obs = random_matrix(4, 6, rng);
   const MatD eps = random_matrix(3, 6, rng);
@@ -255,12 +263,29 @@ std::vector<double> cat(const std::vector<double>& a, const std::vector<double>&
   return r;
 }
 
+// SAC's critic loss written out per sample: targets from `before`'s target critics and actor
+// (its entropy coefficient alpha), the bootstrap value clipped at `bound`, critics c1 and c2.
+double critic_loss(const SacAgent<double>& before, const std::vector<Sample>& samples,
+                   const Mlp<double>& c1, const Mlp<double>& c2, double alpha,
+                   double bound = INFINITY) {
+  double l = 0;
+  for (const Sample& s : samples) {
+    std::vector<double> na;
+    double nlogp;
+    actor_scalar(before, s.next_obs, s.eps_next, &na, &nlogp);
+    const double tq = std::fmin(mlp_scalar(before.q1_target, cat(s.next_obs, na)),
+                                mlp_scalar(before.q2_target, cat(s.next_obs, na)));
+    const double y = s.reward + (1 - s.done) * 0.99 * (std::fmin(tq, bound) - alpha * nlogp);
+    const double e1 = mlp_scalar(c1, cat(s.obs, s.act)) - y,
+                 e2 = mlp_scalar(c2, cat(s.obs, s.act)) - y;
+    l += e1 * e1 + e2 * e2;
+  }
+  return 0.5 * l / static_cast<double>(samples.size());
+}
+
 TEST(SacBehaviourCloning, LossAndGradientMatchTheGaussianLikelihood) {
   Rng rng(31);
-  SacOptions o;
-  o.obs_dim = 3;
-  o.act_dim = 2;
-  o.hidden = {6, 5};
+  SacOptions o = small_options(3, 2, {6, 5});
   SacAgent<double> agent(o, rng);
   const SacAgent<double> before = agent;
   const int B = 4;
@@ -307,10 +332,7 @@ TEST(SacBehaviourCloning, LossAndGradientMatchTheGaussianLikelihood) {
 
 TEST(SacUpdate, CriticOnlyStepLeavesActorAndEntropyAlone) {
   Rng rng(41);
-  SacOptions o;
-  o.obs_dim = 3;
-  o.act_dim = 2;
-  o.hidden = {6};
+  SacOptions o = small_options(3, 2, {6});
   SacAgent<double> agent(o, rng);
   const SacAgent<double> before = agent;
   SacBatch<double> b;
@@ -337,10 +359,7 @@ TEST(SacUpdate, CriticOnlyStepLeavesActorAndEntropyAlone) {
 // bc_weight * mean|min Q| times the gradient of the cloning loss on them.
 TEST(SacUpdate, CloningTermAddsItsScaledGradientToTheActor) {
   Rng rng(51);
-  SacOptions o;
-  o.obs_dim = 3;
-  o.act_dim = 2;
-  o.hidden = {6, 5};
+  SacOptions o = small_options(3, 2, {6, 5});
   const SacAgent<double> before(o, rng);
   SacBatch<double> b, demo;
   b.obs = random_matrix(3, 4, rng);
@@ -386,10 +405,7 @@ TEST(SacUpdate, CloningTermAddsItsScaledGradientToTheActor) {
 
 TEST(SacUpdate, BootstrapValueIsClippedAtTheSoftReturnBound) {
   Rng rng(23);
-  SacOptions o;
-  o.obs_dim = 3;
-  o.act_dim = 2;
-  o.hidden = {6};
+  SacOptions o = small_options(3, 2, {6});
   o.init_log_alpha = std::log(0.3);
   SacAgent<double> loose(o, rng);
   // Target critics that over-estimate by far, as in a diverging run.
@@ -404,34 +420,16 @@ TEST(SacUpdate, BootstrapValueIsClippedAtTheSoftReturnBound) {
   SacBatch<double> batch;
   MatD eps_pi, eps_next;
   random_batch(5, rng, &samples, &batch, &eps_pi, &eps_next);
-  auto critic_loss = [&](double bound) {
-    double l = 0;
-    for (const Sample& s : samples) {
-      std::vector<double> na;
-      double nlogp;
-      actor_scalar(before, s.next_obs, s.eps_next, &na, &nlogp);
-      const double tq = std::fmin(mlp_scalar(before.q1_target, cat(s.next_obs, na)),
-                                  mlp_scalar(before.q2_target, cat(s.next_obs, na)));
-      const double y = s.reward + (1 - s.done) * 0.99 * (std::fmin(tq, bound) - 0.3 * nlogp);
-      const double e1 = mlp_scalar(before.q1, cat(s.obs, s.act)) - y,
-                   e2 = mlp_scalar(before.q2, cat(s.obs, s.act)) - y;
-      l += e1 * e1 + e2 * e2;
-    }
-    return 0.5 * l / static_cast<double>(samples.size());
-  };
   const double loss_loose = loose.update(batch, eps_pi, eps_next).critic;
   const double loss_clipped = clipped.update(batch, eps_pi, eps_next).critic;
-  EXPECT_NEAR(loss_loose, critic_loss(INFINITY), 1e-9);
-  EXPECT_NEAR(loss_clipped, critic_loss(cap), 1e-9);
+  EXPECT_NEAR(loss_loose, critic_loss(before, samples, before.q1, before.q2, 0.3), 1e-9);
+  EXPECT_NEAR(loss_clipped, critic_loss(before, samples, before.q1, before.q2, 0.3, cap), 1e-9);
   EXPECT_GT(loss_loose, loss_clipped + 100.0);  // the bound did bite
 }
 
 TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
   Rng rng(21);
-  SacOptions o;
-  o.obs_dim = 3;
-  o.act_dim = 2;
-  o.hidden = {6, 5};
+  SacOptions o = small_options(3, 2, {6, 5});
   o.target_entropy = -2;
   o.init_log_alpha = std::log(0.3);
   SacAgent<double> agent(o, rng);
@@ -448,24 +446,10 @@ TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
   const SacLosses losses = agent.update(batch, eps_pi, eps_next);
 
   const double alpha = 0.3;
-  // Critic loss as a function of the critic parameters (targets, alpha and actor fixed).
-  auto critic_loss = [&](const Mlp<double>& c1, const Mlp<double>& c2) {
-    double l1 = 0, l2 = 0;
-    for (const Sample& s : samples) {
-      std::vector<double> na;
-      double nlogp;
-      actor_scalar(before, s.next_obs, s.eps_next, &na, &nlogp);
-      const double tq = std::fmin(mlp_scalar(before.q1_target, cat(s.next_obs, na)),
-                                  mlp_scalar(before.q2_target, cat(s.next_obs, na)));
-      const double y = s.reward + (1 - s.done) * 0.99 * (tq - alpha * nlogp);
-      const double e1 = mlp_scalar(c1, cat(s.obs, s.act)) - y,
-                   e2 = mlp_scalar(c2, cat(s.obs, s.act)) - y;
-      l1 += e1 * e1;
-      l2 += e2 * e2;
-    }
-    return 0.5 * (l1 / B + l2 / B);
+  auto critic_loss_of = [&](const Mlp<double>& c1, const Mlp<double>& c2) {
+    return critic_loss(before, samples, c1, c2, alpha);
   };
-  EXPECT_NEAR(losses.critic, critic_loss(before.q1, before.q2), 1e-12);
+  EXPECT_NEAR(losses.critic, critic_loss_of(before.q1, before.q2), 1e-12);
 
   const double h = 1e-6;
   Mlp<double> c1 = before.q1, c2 = before.q2;
@@ -475,9 +459,9 @@ TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
   for_each_param(c1, [&](double& p, double) {
     const double keep = p;
     p = keep + h;
-    const double lp = critic_loss(c1, c2);
+    const double lp = critic_loss_of(c1, c2);
     p = keep - h;
-    const double lm = critic_loss(c1, c2);
+    const double lm = critic_loss_of(c1, c2);
     p = keep;
     numeric.push_back((lp - lm) / (2 * h));
   });

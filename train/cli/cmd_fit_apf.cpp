@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "evade/train/apf_fit.hpp"
+#include "evade/train/apf_params_file.hpp"
 #include "output_file.hpp"
 
 namespace evade::cli {
@@ -17,6 +18,7 @@ struct FitApfArgs {
   std::string dataset;
   std::string out;
   int budget = 16;
+  std::vector<std::string> warm_starts;
   unsigned long long seed = 1;
   int train_seeds = 2;
   int train_episodes = 50;
@@ -60,6 +62,8 @@ void register_fit_apf(CLI::App& app) {
   cmd->add_option("--dataset", a.dataset, "1d | 2d | 3d | combined");
   cmd->add_option("--out", a.out, "Parameter file to write (models/apf_DATASET.json)");
   cmd->add_option("--budget", a.budget, "Starts = MuJoCo validation evaluations (default 16)");
+  cmd->add_option("--warm-start", a.warm_starts,
+                  "APF parameter file refined as a first start (repeatable; counts in --budget)");
   cmd->add_option("--seed", a.seed, "Seed of the random starts (default 1)");
   cmd->add_option("--train-seeds", a.train_seeds, "Training seeds from 100000000 (default 2)");
   cmd->add_option("--train-episodes", a.train_episodes,
@@ -104,6 +108,13 @@ void register_fit_apf(CLI::App& app) {
     if (!(a.spread >= 1 || a.spread == 0)) throw CliError("--spread: must be >= 1, or 0");
     if (a.screen < 0) throw CliError("--screen: must be >= 0");
     o.starts = a.budget;
+    if (static_cast<int>(a.warm_starts.size()) > a.budget)
+      throw CliError("--warm-start: " + std::to_string(a.warm_starts.size()) +
+                     " files exceed --budget " + std::to_string(a.budget));
+    for (const std::string& path : a.warm_starts) {
+      o.warm_starts.push_back(load_apf_param_file(path).params);  // errors name the file
+      o.warm_start_names.push_back(path);
+    }
     o.seed = a.seed;
     o.train_seeds = a.train_seeds;
     o.train_episodes = a.train_episodes;

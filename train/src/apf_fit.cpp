@@ -274,7 +274,14 @@ std::vector<ApfParams<double>> apf_fit_starts(const ApfFitOptions& o,
   std::stable_sort(candidates.begin(), candidates.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<ApfParams<double>> starts;
-  for (int k = 0; k < o.starts && k < static_cast<int>(candidates.size()); ++k)
+  for (const ApfParams<double>& warm : o.warm_starts) {
+    if (static_cast<int>(starts.size()) == o.starts) break;
+    ApfParams<double> p = warm;
+    for (int i = 0; i < kApfNumParams; ++i) apf_param(p, i) = clip_to_range(apf_param(p, i), i);
+    starts.push_back(p);
+  }
+  for (int k = 0;
+       static_cast<int>(starts.size()) < o.starts && k < static_cast<int>(candidates.size()); ++k)
     starts.push_back(candidates[k].second);
   return starts;
 }
@@ -392,6 +399,7 @@ nlohmann::json apf_fit_to_json(const ApfFitOptions& o, const ApfFitSummary& summ
   j["fit"] = {{"seed", o.seed},
               {"horizon", o.horizon},
               {"start_spread", o.start_spread},
+              {"warm_starts", o.warm_start_names},
               {"screen", o.screen},
               {"screen_time_s", summary.screen_time_s},
               {"max_iterations", o.solve.max_iterations},

@@ -101,6 +101,11 @@ struct ApfFitOptions {
   // within a factor start_spread of them (0: the whole admissible box), clipped to the admissible
   // range. screen = 0: no screening, the hand-picked parameters then the first draws.
   int starts = 16;
+  // Warm starts, refined first and counted in `starts`: e.g. another dataset's fitted
+  // parameters, so the fit can only gain from them (the best validated start is chosen).
+  // warm_start_names label them in the report (e.g. the file names); may be empty.
+  std::vector<ApfParams<double>> warm_starts;
+  std::vector<std::string> warm_start_names;
   double start_spread = 0.0;
   int screen = 256;
   uint64_t seed = 1;
