@@ -241,6 +241,26 @@ double cloning_nll(const SacAgent<double>& ag, const MatD& obs, const MatD& act)
   return sum / static_cast<double>(obs.cols());
 }
 
+// Central differences of the cloning loss on (obs, act) at `at`'s actor parameters, latent
+// layers then head: the order actor_stored_gradient uses.
+std::vector<double> cloning_numeric_gradient(const SacAgent<double>& at, const MatD& obs,
+                                             const MatD& act) {
+  SacAgent<double> probe = at;
+  auto loss = [&] { return cloning_nll(probe, obs, act); };
+  std::vector<double> g = numeric_gradient(probe.actor_latent, loss);
+  const std::vector<double> head = numeric_gradient(probe.actor_head, loss);
+  g.insert(g.end(), head.begin(), head.end());
+  return g;
+}
+
+// The actor gradients an agent stored in its last step (latent layers, then head).
+std::vector<double> actor_stored_gradient(const SacAgent<double>& agent) {
+  std::vector<double> g = stored_gradient(agent.actor_latent);
+  const std::vector<double> head = stored_gradient(agent.actor_head);
+  g.insert(g.end(), head.begin(), head.end());
+  return g;
+}
+
 // Squashed Gaussian written out for one sample: returns action and log-prob.
 void actor_scalar(const SacAgent<double>& ag, const std::vector<double>& obs,
                   const std::vector<double>& eps, std::vector<double>* action, double* logp) {
@@ -295,19 +315,13 @@ TEST(SacBehaviourCloning, LossAndGradientMatchTheGaussianLikelihood) {
   act(0, 1) = 1.0;  // saturated demonstration: clipped to 0.995 before atanh
   const double loss = agent.bc_update(obs, act);
 
-  auto nll = [&](const SacAgent<double>& a) { return cloning_nll(a, obs, act); };
-  EXPECT_NEAR(loss, nll(before), 1e-12);
-  SacAgent<double> probe = before;
+  EXPECT_NEAR(loss, cloning_nll(before, obs, act), 1e-12);
+  const std::vector<double> numeric = cloning_numeric_gradient(before, obs, act);
+  const std::vector<double> analytic = actor_stored_gradient(agent);
+  ASSERT_EQ(numeric.size(), analytic.size());
   double worst = 0;
-  for (int net = 0; net < 2; ++net) {
-    const std::vector<double> numeric = numeric_gradient(
-        net == 0 ? probe.actor_latent : probe.actor_head, [&] { return nll(probe); });
-    const std::vector<double> analytic =
-        stored_gradient(net == 0 ? agent.actor_latent : agent.actor_head);
-    ASSERT_EQ(numeric.size(), analytic.size());
-    for (size_t i = 0; i < numeric.size(); ++i)
-      worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
-  }
+  for (size_t i = 0; i < numeric.size(); ++i)
+    worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
   EXPECT_LT(worst, 1e-7);
   EXPECT_NE(agent.actor_head.layers[0].W, before.actor_head.layers[0].W);
   // Critics and the entropy coefficient are not touched.
@@ -385,20 +399,14 @@ TEST(SacUpdate, CloningTermAddsItsScaledGradientToTheActor) {
         std::fabs(std::fmin(mlp_scalar(plain.q1, cat(s, act)), mlp_scalar(plain.q2, cat(s, act))));
   }
   const double lambda = w * mean_abs_q / 4;
-  auto nll = [&](const SacAgent<double>& a) { return cloning_nll(a, demo.obs, demo.act); };
-  EXPECT_NEAR(l.bc, nll(before), 1e-12);
-  SacAgent<double> probe = before;
+  EXPECT_NEAR(l.bc, cloning_nll(before, demo.obs, demo.act), 1e-12);
+  const std::vector<double> numeric = cloning_numeric_gradient(before, demo.obs, demo.act);
+  const std::vector<double> with = actor_stored_gradient(cloned),
+                            without = actor_stored_gradient(plain);
+  ASSERT_EQ(numeric.size(), with.size());
   double worst = 0;
-  for (int net = 0; net < 2; ++net) {
-    const std::vector<double> numeric = numeric_gradient(
-        net == 0 ? probe.actor_latent : probe.actor_head, [&] { return nll(probe); });
-    const std::vector<double> with =
-        stored_gradient(net == 0 ? cloned.actor_latent : cloned.actor_head);
-    const std::vector<double> without =
-        stored_gradient(net == 0 ? plain.actor_latent : plain.actor_head);
-    for (size_t i = 0; i < numeric.size(); ++i)
-      worst = std::fmax(worst, std::fabs(with[i] - without[i] - lambda * numeric[i]));
-  }
+  for (size_t i = 0; i < numeric.size(); ++i)
+    worst = std::fmax(worst, std::fabs(with[i] - without[i] - lambda * numeric[i]));
   EXPECT_LT(worst, 1e-7);
   EXPECT_EQ(cloned.q1.layers[0].W, plain.q1.layers[0].W);  // the critic step is unchanged
 }
