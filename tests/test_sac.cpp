@@ -76,18 +76,13 @@ TEST(Mlp, BackwardMatchesCentralDifferences) {
   loss();
   MatD dX;
   net.backward(C, true, &dX);
-  const double h = 1e-6;
+  const std::vector<double> analytic = stored_gradient(net), numeric = numeric_gradient(net, loss);
+  ASSERT_EQ(numeric.size(), analytic.size());
   double worst = 0;
-  for_each_param(net, [&](double& p, double grad) {
-    const double keep = p;
-    p = keep + h;
-    const double lp = loss();
-    p = keep - h;
-    const double lm = loss();
-    p = keep;
-    worst = std::fmax(worst, std::fabs((lp - lm) / (2 * h) - grad));
-  });
+  for (size_t i = 0; i < numeric.size(); ++i)
+    worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
   EXPECT_LT(worst, 1e-7);
+  const double h = 1e-6;
   MatD Xp = X;
   for (Eigen::Index k = 0; k < X.size(); ++k) {
     Xp.data()[k] = X.data()[k] + h;
@@ -241,16 +236,23 @@ double cloning_nll(const SacAgent<double>& ag, const MatD& obs, const MatD& act)
   return sum / static_cast<double>(obs.cols());
 }
 
-// Central differences of the cloning loss on (obs, act) at `at`'s actor parameters, latent
-// layers then head: the order actor_stored_gradient uses.
-std::vector<double> cloning_numeric_gradient(const SacAgent<double>& at, const MatD& obs,
-                                             const MatD& act) {
+// Central differences of loss(agent) at `at`'s actor parameters, latent layers then head: the
+// order actor_stored_gradient uses.
+std::vector<double> actor_numeric_gradient(
+    const SacAgent<double>& at, const std::function<double(const SacAgent<double>&)>& loss) {
   SacAgent<double> probe = at;
-  auto loss = [&] { return cloning_nll(probe, obs, act); };
-  std::vector<double> g = numeric_gradient(probe.actor_latent, loss);
-  const std::vector<double> head = numeric_gradient(probe.actor_head, loss);
+  auto probe_loss = [&] { return loss(probe); };
+  std::vector<double> g = numeric_gradient(probe.actor_latent, probe_loss);
+  const std::vector<double> head = numeric_gradient(probe.actor_head, probe_loss);
   g.insert(g.end(), head.begin(), head.end());
   return g;
+}
+
+// The same for the cloning loss on (obs, act).
+std::vector<double> cloning_numeric_gradient(const SacAgent<double>& at, const MatD& obs,
+                                             const MatD& act) {
+  return actor_numeric_gradient(
+      at, [&](const SacAgent<double>& agent) { return cloning_nll(agent, obs, act); });
 }
 
 // The actor gradients an agent stored in its last step (latent layers, then head).
@@ -459,21 +461,11 @@ TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
   };
   EXPECT_NEAR(losses.critic, critic_loss_of(before.q1, before.q2), 1e-12);
 
-  const double h = 1e-6;
   Mlp<double> c1 = before.q1, c2 = before.q2;
   double worst = 0;
   // Compare q1's stored gradient (parameter by parameter, same visiting order).
-  std::vector<double> numeric, analytic;
-  for_each_param(c1, [&](double& p, double) {
-    const double keep = p;
-    p = keep + h;
-    const double lp = critic_loss_of(c1, c2);
-    p = keep - h;
-    const double lm = critic_loss_of(c1, c2);
-    p = keep;
-    numeric.push_back((lp - lm) / (2 * h));
-  });
-  for_each_param(agent.q1, [&](double&, double g) { analytic.push_back(g); });
+  std::vector<double> numeric = numeric_gradient(c1, [&] { return critic_loss_of(c1, c2); });
+  std::vector<double> analytic = stored_gradient(agent.q1);
   ASSERT_EQ(numeric.size(), analytic.size());
   for (size_t i = 0; i < numeric.size(); ++i)
     worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
@@ -492,28 +484,13 @@ TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
     }
     return l / B;
   };
-  SacAgent<double> probe = before;
-  EXPECT_NEAR(losses.actor, actor_loss(probe), 1e-12);
+  EXPECT_NEAR(losses.actor, actor_loss(before), 1e-12);
+  numeric = actor_numeric_gradient(before, actor_loss);
+  analytic = actor_stored_gradient(agent);
+  ASSERT_EQ(numeric.size(), analytic.size());
   worst = 0;
-  for (int net = 0; net < 2; ++net) {
-    Mlp<double>& m = net == 0 ? probe.actor_latent : probe.actor_head;
-    const Mlp<double>& updated_grads = net == 0 ? agent.actor_latent : agent.actor_head;
-    numeric.clear();
-    analytic.clear();
-    for_each_param(m, [&](double& p, double) {
-      const double keep = p;
-      p = keep + h;
-      const double lp = actor_loss(probe);
-      p = keep - h;
-      const double lm = actor_loss(probe);
-      p = keep;
-      numeric.push_back((lp - lm) / (2 * h));
-    });
-    Mlp<double> g = updated_grads;
-    for_each_param(g, [&](double&, double gr) { analytic.push_back(gr); });
-    for (size_t i = 0; i < numeric.size(); ++i)
-      worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
-  }
+  for (size_t i = 0; i < numeric.size(); ++i)
+    worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
   EXPECT_LT(worst, 1e-6) << "actor gradient";
 
   // Entropy coefficient: first Adam step moves log_alpha by lr against the gradient's sign.
