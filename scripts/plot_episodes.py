@@ -16,6 +16,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from figure_file import save_png  # noqa: E402
+
 TYPES = ["linear-constant", "linear-triangular", "circular", "elliptical", "helical"]
 
 
@@ -61,9 +63,7 @@ def main():
         outcome = name.rsplit("_", 1)[-1].removesuffix(".csv")
         draw_episode(ax, d, f"{t}\n({outcome}, {len(d['step']) - 1} steps)", legend=i == 0)
     fig.subplots_adjust(left=0.02, right=0.98, top=0.88, bottom=0.05, wspace=0.15)
-    tmp = out + ".tmp.png"
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, out)
+    save_png(fig, out)
     print(f"wrote {out} ({len(chosen)} panels)")
 
 

@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from figure_file import save_png  # noqa: E402
 from plot_episodes import draw_episode, load  # noqa: E402
 
 
@@ -56,9 +57,7 @@ def main():
             title = f"{label}: {kind}\n({outcome(e[prefix])}, {len(data['step']) - 1} steps)"
             draw_episode(ax, data, title, legend=r == 0 and c == 0)
     fig.subplots_adjust(left=0.02, right=0.98, top=0.93, bottom=0.04, wspace=0.12, hspace=0.2)
-    tmp = out + ".tmp.png"
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, out)
+    save_png(fig, out)
     print(f"wrote {out} ({len(columns)} columns)")
 
 

@@ -6,13 +6,14 @@ Usage: scripts/plot_training.py runs/NAME/metrics.csv OUT.png [--title TEXT]
 Needs Debian's python3-matplotlib (run with /usr/bin/python3).
 """
 import csv
-import os
 import sys
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+from figure_file import save_png  # noqa: E402
 
 
 def main():
@@ -44,9 +45,7 @@ def main():
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    tmp = out + ".tmp.png"
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, out)
+    save_png(fig, out)
     print(f"wrote {out} ({len(rows)} rows)")
 
 
