@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "evade/build_info.hpp"
 #include "evade/runtime/kinematics.hpp"
 #include "evade_cli_test_util.hpp"
 
@@ -32,6 +33,13 @@ TEST(CliFk, JsonMatchesLibrary) {
     EXPECT_DOUBLE_EQ(j["points"][k][0].get<double>(), fk.points[k].x);
     EXPECT_DOUBLE_EQ(j["points"][k][2].get<double>(), fk.points[k].z);
   }
+}
+
+TEST(CliVersion, PrintsTheCommitTheBinaryWasBuiltFrom) {
+  const CommandResult r = run("--version");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string commit = evade::build_info::kGitCommit;
+  EXPECT_EQ(r.out, "evade " + (commit.empty() ? std::string("(unknown commit)") : commit) + "\n");
 }
 
 TEST(CliFk, BadInputExitsNonZeroWithMessage) {

@@ -2,6 +2,7 @@ evade_add_test(test_sim
   SOURCES test_sim.cpp test_cli.cpp
   LIBS evade::train)
 add_dependencies(test_sim evade)
+target_include_directories(test_sim PRIVATE ${CMAKE_BINARY_DIR}/generated/build_info)  # --version
 evade_add_test(test_env
   SOURCES test_env.cpp
   LIBS evade::train)
@@ -11,3 +12,7 @@ evade_add_test(test_sac
 evade_add_test(test_sac_training
   SOURCES test_sac_training.cpp
   LIBS evade::train)
+# The commit stamp in exported models follows the source tree (re-stamped at build, not configure).
+add_test(NAME build_info_is_current
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DHEADER=${EVADE_BUILD_INFO_HEADER}
+          -DCHECK=ON -P ${PROJECT_SOURCE_DIR}/cmake/write_build_info.cmake)

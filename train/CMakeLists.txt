@@ -34,10 +34,17 @@ target_include_directories(evade_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(evade_train PUBLIC evade::runtime evade::model_file evade::codegen mujoco::mujoco Eigen3::Eigen
                                           nlohmann_json::nlohmann_json)
 target_link_libraries(evade_train PRIVATE Ceres::ceres)  # APF fit (src/apf_fit.cpp) only
-# The exported model records the commit it was trained from.
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE EVADE_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-set_source_files_properties(src/sac/trainer.cpp PROPERTIES COMPILE_DEFINITIONS EVADE_GIT_COMMIT="${EVADE_GIT_COMMIT}")
+# The exported model records the commit it was trained from: a header re-stamped at every build
+# (rewritten only when the commit changes), so it cannot go stale between configure runs.
+set(EVADE_BUILD_INFO_HEADER ${CMAKE_BINARY_DIR}/generated/build_info/evade/build_info.hpp
+    CACHE INTERNAL "written by cmake/write_build_info.cmake")
+add_custom_target(evade_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DHEADER=${EVADE_BUILD_INFO_HEADER}
+          -P ${PROJECT_SOURCE_DIR}/cmake/write_build_info.cmake
+  BYPRODUCTS ${EVADE_BUILD_INFO_HEADER}
+  COMMENT "Stamping the source commit into build_info.hpp")
+add_dependencies(evade_train evade_build_info)
+target_include_directories(evade_train PRIVATE ${CMAKE_BINARY_DIR}/generated/build_info)
 evade_warnings(evade_train)
 # The learner's GEMMs are most of the training time: let Eigen use this CPU's vector units.
 # Runtime code stays bit-exact regardless (evade::runtime adds -ffp-contract=off).
@@ -59,7 +66,7 @@ add_executable(evade
   cli/cmd_train.cpp
   cli/cmd_fit_apf.cpp
 )
-target_include_directories(evade PRIVATE cli)
+target_include_directories(evade PRIVATE cli ${CMAKE_BINARY_DIR}/generated/build_info)
 target_link_libraries(evade PRIVATE evade::train CLI11::CLI11)
 target_compile_definitions(evade PRIVATE EVADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 evade_warnings(evade)

@@ -10,12 +10,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "evade/build_info.hpp"
 #include "evade/runtime/benchmark_spec.hpp"
 #include "evade/train/sac/sac_checkpoint.hpp"
-
-#ifndef EVADE_GIT_COMMIT
-#define EVADE_GIT_COMMIT ""
-#endif
 
 namespace evade::sac {
 
@@ -290,7 +287,7 @@ PolicyModel Trainer::export_policy() const {
     m.obs_clip = normalizer_.clip();
   }
   m.training_config_json = config_.to_json();
-  m.git_commit = EVADE_GIT_COMMIT;
+  m.git_commit = build_info::kGitCommit;
   return m;
 }
 
