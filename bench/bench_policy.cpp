@@ -1,7 +1,7 @@
-// Policy inference benchmarks, batch 1, for the shipped 20-512-256-6 model, all in one run:
+// Policy inference benchmarks, batch 1, for the shipped model, all in one run:
 //   BM_PolicyGenerated  the generated, bit-exact policy() (models/policy.safetensors)
 //   BM_ControllerStep   the generated controller_step(): kinematics + observation + policy
-//   BM_PolicyEigen      plain Eigen, fixed-size matrices (Map of Matrix<float, 512, 20> etc.)
+//   BM_PolicyEigen      plain Eigen, fixed-size matrices (Map of Matrix<float, kH0, kIn> etc.)
 //   BM_PolicyNaive      naive dot-product loops over the row-major weights, std::tanh
 //   BM_PolicyReference  the runtime's reference evaluator (runtime-size loops, same bits)
 // Goals (issue 5): generated <= 1.0x Eigen, controller step <= 1.1x generated policy.
