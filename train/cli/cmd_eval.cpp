@@ -64,17 +64,21 @@ nlohmann::json report_json(const EvalReport& r, const std::string& controller) {
 void write_records(const EvalReport& r, const std::string& dir) {
   std::filesystem::create_directories(dir);
   for (const EpisodeResult& e : r.episodes) {
-    std::string csv = "step,t,ee_x,ee_y,ee_z,obstacle_x,obstacle_y,obstacle_z,target_x,target_y,target_z,clearance\n";
+    std::string csv =
+        "step,t,ee_x,ee_y,ee_z,obstacle_x,obstacle_y,obstacle_z,target_x,target_y,target_z,"
+        "clearance\n";
     char line[512];
     for (const StepRecord& s : e.trajectory) {
-      std::snprintf(line, sizeof line, "%d,%.2f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", s.step,
-                    s.step * spec::kControlDt, s.ee[0], s.ee[1], s.ee[2], s.obstacle[0], s.obstacle[1],
-                    s.obstacle[2], s.target[0], s.target[1], s.target[2], s.clearance);
+      std::snprintf(
+          line, sizeof line, "%d,%.2f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", s.step,
+          s.step * spec::kControlDt, s.ee[0], s.ee[1], s.ee[2], s.obstacle[0], s.obstacle[1],
+          s.obstacle[2], s.target[0], s.target[1], s.target[2], s.clearance);
       csv += line;
     }
     char name[256];
-    std::snprintf(name, sizeof name, "/seed%llu_ep%03d_%s_%s.csv", static_cast<unsigned long long>(e.seed), e.index,
-                  motion_type_name(e.type), outcome_name(e.outcome));
+    std::snprintf(name, sizeof name, "/seed%llu_ep%03d_%s_%s.csv",
+                  static_cast<unsigned long long>(e.seed), e.index, motion_type_name(e.type),
+                  outcome_name(e.outcome));
     write_file_atomic(dir + name, csv);
   }
 }
@@ -84,22 +88,29 @@ void write_records(const EvalReport& r, const std::string& dir) {
 void register_eval(CLI::App& app) {
   auto* cmd = app.add_subcommand("eval", "Run the benchmark evaluation protocol for a controller");
   static EvalArgs a;
-  cmd->add_option("--controller", a.controller, "KIND[:ARG]: scripted, zero, apf[:PARAMS.json], policy:MODEL, policy+apf:MODEL,PARAMS[,clearance=M][,hold=N], supervised:KIND[:ARG],PARAMS[,...]")->required();
+  cmd->add_option(
+         "--controller", a.controller,
+         "KIND[:ARG]: scripted, zero, apf[:PARAMS.json], policy:MODEL, "
+         "policy+apf:MODEL,PARAMS[,clearance=M][,hold=N], supervised:KIND[:ARG],PARAMS[,...]")
+      ->required();
   cmd->add_option("--dataset", a.dataset, "1d | 2d | 3d | combined")->required();
   cmd->add_option("--seeds", a.seeds, "Number of evaluation seeds (default 10)");
   cmd->add_option("--episodes", a.episodes, "Episodes per seed (default 100)");
   cmd->add_option("--seed-base", a.seed_base, "First evaluation seed (default 1000000000)");
   cmd->add_option("--threads", a.threads, "Worker threads (default 2)");
   cmd->add_option("--json", a.json_path, "Write the full report as JSON");
-  cmd->add_option("--record", a.record_dir, "Write per-episode trajectories as CSV into this directory");
+  cmd->add_option("--record", a.record_dir,
+                  "Write per-episode trajectories as CSV into this directory");
   cmd->add_flag("--no-obstacle", a.no_obstacle, "Park the obstacle far away (reachability check)");
   cmd->add_flag("--no-noise", a.no_noise, "Disable observation and action noise");
   cmd->callback([] {
     EvalOptions o;
     if (!parse_dataset(a.dataset, &o.dataset))
-      throw CliError("--dataset: unknown dataset '" + a.dataset + "' (known: 1d, 2d, 3d, combined)");
+      throw CliError("--dataset: unknown dataset '" + a.dataset +
+                     "' (known: 1d, 2d, 3d, combined)");
     if (a.seeds < 1) throw CliError("--seeds: must be >= 1, got " + std::to_string(a.seeds));
-    if (a.episodes < 1) throw CliError("--episodes: must be >= 1, got " + std::to_string(a.episodes));
+    if (a.episodes < 1)
+      throw CliError("--episodes: must be >= 1, got " + std::to_string(a.episodes));
     if (a.threads < 1) throw CliError("--threads: must be >= 1, got " + std::to_string(a.threads));
     ControllerFactory factory;
     std::shared_ptr<SupervisorUsage> usage;
@@ -124,8 +135,8 @@ void register_eval(CLI::App& app) {
     const EvalReport report = evaluate(factory, o, SimModel::load());
     std::printf("%s", format_table(report, a.controller).c_str());
     if (usage) std::printf("%s", usage->format().c_str());
-    std::printf("  (%.1f s wall, %.0f env steps/s on %d threads)\n", report.wall_time_s, report.env_steps_per_s,
-                o.threads);
+    std::printf("  (%.1f s wall, %.0f env steps/s on %d thread%s)\n", report.wall_time_s,
+                report.env_steps_per_s, o.threads, o.threads == 1 ? "" : "s");
     if (!a.json_path.empty()) {
       nlohmann::json j = report_json(report, a.controller);
       if (usage) j["supervisor"] = usage->to_json();
