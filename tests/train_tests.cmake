@@ -2,7 +2,7 @@ evade_add_test(test_sim
   SOURCES test_sim.cpp test_cli.cpp
   LIBS evade::train)
 add_dependencies(test_sim evade)
-target_include_directories(test_sim PRIVATE ${CMAKE_BINARY_DIR}/generated/build_info)  # --version
+target_link_libraries(test_sim PRIVATE evade_build_info)  # CliVersion
 evade_add_test(test_env
   SOURCES test_env.cpp
   LIBS evade::train)

@@ -36,15 +36,18 @@ target_link_libraries(evade_train PUBLIC evade::runtime evade::model_file evade:
 target_link_libraries(evade_train PRIVATE Ceres::ceres)  # APF fit (src/apf_fit.cpp) only
 # The exported model records the commit it was trained from: a header re-stamped at every build
 # (rewritten only when the commit changes), so it cannot go stale between configure runs.
+# Link evade_build_info to include "evade/build_info.hpp".
 set(EVADE_BUILD_INFO_HEADER ${CMAKE_BINARY_DIR}/generated/build_info/evade/build_info.hpp
     CACHE INTERNAL "written by cmake/write_build_info.cmake")
-add_custom_target(evade_build_info
+add_custom_target(evade_build_info_stamp
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DHEADER=${EVADE_BUILD_INFO_HEADER}
           -P ${PROJECT_SOURCE_DIR}/cmake/write_build_info.cmake
   BYPRODUCTS ${EVADE_BUILD_INFO_HEADER}
   COMMENT "Stamping the source commit into build_info.hpp")
-add_dependencies(evade_train evade_build_info)
-target_include_directories(evade_train PRIVATE ${CMAKE_BINARY_DIR}/generated/build_info)
+add_library(evade_build_info INTERFACE)
+target_include_directories(evade_build_info INTERFACE ${CMAKE_BINARY_DIR}/generated/build_info)
+add_dependencies(evade_build_info evade_build_info_stamp)
+target_link_libraries(evade_train PRIVATE evade_build_info)
 evade_warnings(evade_train)
 # The learner's GEMMs are most of the training time: let Eigen use this CPU's vector units.
 # Runtime code stays bit-exact regardless (evade::runtime adds -ffp-contract=off).
@@ -66,7 +69,7 @@ add_executable(evade
   cli/cmd_train.cpp
   cli/cmd_fit_apf.cpp
 )
-target_include_directories(evade PRIVATE cli ${CMAKE_BINARY_DIR}/generated/build_info)
-target_link_libraries(evade PRIVATE evade::train CLI11::CLI11)
+target_include_directories(evade PRIVATE cli)
+target_link_libraries(evade PRIVATE evade::train evade_build_info CLI11::CLI11)
 target_compile_definitions(evade PRIVATE EVADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 evade_warnings(evade)

@@ -325,14 +325,16 @@ void Trainer::log_row() {
   }
   const double n = recent_.empty() ? 1.0 : static_cast<double>(recent_.size());
   const double lc = loss_count_ ? static_cast<double>(loss_count_) : 1.0;
-  const double elapsed = now_s() - session_start_;
+  const double t = now_s();
+  steps_per_s_ = (steps_ - rate_window_steps_) / std::max(t - rate_window_start_, 1e-9);
+  rate_window_start_ = t;
+  rate_window_steps_ = steps_;
   char row[512];
   std::snprintf(row, sizeof row,
                 "%ld,%ld,%ld,%.1f,%.1f,%.4f,%.4f,%.2f,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g\n", steps_,
-                episodes_, updates_, wall_time_s_ + elapsed,
-                (steps_ - session_start_steps_) / std::max(elapsed, 1e-9), ret / n, success / n,
-                length / n, collision / n, sum_critic_ / lc, sum_actor_ / lc, last_alpha_,
-                sum_alpha_loss_ / lc, sum_q_ / lc);
+                episodes_, updates_, wall_time_s_ + (t - session_start_), steps_per_s_, ret / n,
+                success / n, length / n, collision / n, sum_critic_ / lc, sum_actor_ / lc,
+                last_alpha_, sum_alpha_loss_ / lc, sum_q_ / lc);
   std::ofstream f(path, std::ios::app);
   if (fresh) f << kMetricsHeader;
   f << row;
@@ -345,8 +347,10 @@ void Trainer::progress_line(bool force) {
   const double t = now_s();
   if (!force && t - last_progress_ < 2.0) return;
   last_progress_ = t;
-  const double elapsed = t - session_start_;
-  const double rate = (steps_ - session_start_steps_) / std::max(elapsed, 1e-9);
+  // The rate of the last metrics interval; before the first row, the rate so far.
+  const double rate = steps_per_s_ > 0
+                          ? steps_per_s_
+                          : (steps_ - rate_window_steps_) / std::max(t - rate_window_start_, 1e-9);
   const double eta = rate > 0 ? (config_.total_steps - steps_) / rate : 0;
   double success = 0, ret = 0;
   for (const EpisodeStat& e : recent_) {
@@ -364,8 +368,8 @@ void Trainer::progress_line(bool force) {
 }
 
 void Trainer::run(const std::function<bool()>& stop) {
-  session_start_ = now_s();
-  session_start_steps_ = steps_;
+  session_start_ = rate_window_start_ = now_s();
+  rate_window_steps_ = steps_;
   const int N = venv_.size(), D = venv_.obs_dim(), A = kActionDim;
   Mat<float> obs_batch(D, N), actions(A, N), eps(A, N);
   std::vector<float> obs_before(static_cast<size_t>(N) * D);
@@ -458,7 +462,6 @@ void Trainer::run(const std::function<bool()>& stop) {
     if (steps_ >= next_checkpoint_ || steps_ >= config_.total_steps || stopping) {
       wall_time_s_ += now_s() - session_start_;
       session_start_ = now_s();
-      session_start_steps_ = steps_;
       write_checkpoint();
       while (next_checkpoint_ <= steps_) next_checkpoint_ += config_.checkpoint_every;
     }

@@ -88,8 +88,10 @@ class Trainer {
   long loss_count_ = 0;
   double last_alpha_ = 1.0;
   long next_log_ = 0, next_checkpoint_ = 0;
-  double session_start_ = 0, last_progress_ = -1e9;
-  long session_start_steps_ = 0;
+  double session_start_ = 0, last_progress_ = -1e9;  // wall_time_s_ counts from session_start_
+  // Steps per second over the last metrics interval (a checkpoint's write time included).
+  double rate_window_start_ = 0, steps_per_s_ = 0;
+  long rate_window_steps_ = 0;
 };
 
 }  // namespace evade::sac
