@@ -4,7 +4,7 @@ measured in the same run (docs/benchmark_env.md). Issue 3's goal: BM_VecEnvStep/
 BM_VecEnvStep/1.
 
 Usage: scripts/bench_vec_env_scaling.py [--bench build/bin/evade-bench] [--rounds 5]
-                                        [--min-time 0.5] [--cpus 0,1]
+                                        [--min-time 0.5] [--cpus 0,1] [--goal 1.8]
 
 A round runs, back to back: BM_VecEnvStep/1 pinned to each of the two CPUs, BM_VecEnvStep/2
 pinned to both, then BM_VecEnvStep/1 on each CPU again. The single-CPU figures printed are the
