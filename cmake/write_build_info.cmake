@@ -1,4 +1,4 @@
-# Script mode (cmake -P), run at every build by the evade_build_info target (train/CMakeLists.txt):
+# Script mode (cmake -P), run at every build by the evade_build_info_stamp target (train/CMakeLists.txt):
 # writes HEADER with the commit of the source tree, so that an exported model records the commit
 # its trainer was built from, not the one CMake was configured at.
 #   -DSOURCE_DIR=<repo> -DHEADER=<out.hpp>             write HEADER (only if its text changes, so
