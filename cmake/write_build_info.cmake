@@ -1,6 +1,6 @@
-# Script mode (cmake -P), run at every build by the evade_build_info_stamp target (train/CMakeLists.txt):
-# writes HEADER with the commit of the source tree, so that an exported model records the commit
-# its trainer was built from, not the one CMake was configured at.
+# Script mode (cmake -P), run at every build by the evade_build_info_stamp target
+# (train/CMakeLists.txt): writes HEADER with the commit of the source tree, so that an exported
+# model records the commit its trainer was built from, not the one CMake was configured at.
 #   -DSOURCE_DIR=<repo> -DHEADER=<out.hpp>             write HEADER (only if its text changes, so
 #                                                      nothing recompiles on an unchanged tree)
 #   -DSOURCE_DIR=<repo> -DHEADER=<out.hpp> -DCHECK=ON  fail if HEADER names another commit (CTest
@@ -17,9 +17,9 @@ find_package(Git QUIET)
 set(commit "")
 set(dirty "")
 if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD WORKING_DIRECTORY ${SOURCE_DIR}
-                  OUTPUT_VARIABLE commit OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET
-                  RESULT_VARIABLE rc)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD
+                  WORKING_DIRECTORY ${SOURCE_DIR} OUTPUT_VARIABLE commit
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE rc)
   if(NOT rc EQUAL 0)
     set(commit "")
   else()
