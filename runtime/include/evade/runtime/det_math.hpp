@@ -8,7 +8,9 @@
 // [-4 pi, 4 pi]: see kDetSinCosMaxError (asserted by tests/test_det_math.cpp).
 #pragma once
 
-#include <cmath>  // std::sin/cos for the double and Jet overloads only; float never calls libm
+// std::sin/cos serve only the template sin_cos below, for double and ceres::Jet (host side). The
+// float overload is det_sin_cos, which calls no libm (firmware_m7_image fails on sinf/cosf).
+#include <cmath>
 #include <cstdint>
 #include <limits>
 

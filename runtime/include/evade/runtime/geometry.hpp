@@ -2,7 +2,9 @@
 // Segment-segment follows Ericson, "Real-Time Collision Detection", sec. 5.1.9.
 #pragma once
 
-#include <cmath>  // std::sqrt only (IEEE-754 correctly rounded, allowed in the bit-exact path)
+// std::sqrt only: IEEE-754 requires it correctly rounded, so it is bit-exact everywhere, and with
+// -fno-math-errno it compiles to vsqrt on the M7 (firmware_m7_image fails on any libm symbol).
+#include <cmath>
 
 #include "evade/runtime/strict_fp.hpp"
 #include "evade/runtime/vec3.hpp"

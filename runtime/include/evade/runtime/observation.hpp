@@ -5,7 +5,9 @@
 // same bits in training and on the robot. Heap-free; the caller owns ObsState.
 #pragma once
 
-#include <cmath>  // std::sqrt only (IEEE-754 correctly rounded, allowed in the bit-exact path)
+// std::sqrt only: IEEE-754 requires it correctly rounded, so it is bit-exact everywhere, and with
+// -fno-math-errno it compiles to vsqrt on the M7 (firmware_m7_image fails on any libm symbol).
+#include <cmath>
 
 #include "evade/runtime/kinematics.hpp"
 #include "evade/runtime/observation_layout.hpp"

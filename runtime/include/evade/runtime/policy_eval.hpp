@@ -11,7 +11,9 @@
 // normalisation), every action is NaN: ReLU would otherwise turn it into a plausible command.
 #pragma once
 
-#include <cmath>  // std::sqrt only (IEEE-754 correctly rounded, allowed in the bit-exact path)
+// std::sqrt only: IEEE-754 requires it correctly rounded, so it is bit-exact everywhere, and with
+// -fno-math-errno it compiles to vsqrt on the M7 (firmware_m7_image fails on any libm symbol).
+#include <cmath>
 #include <limits>
 
 #include "evade/runtime/det_tanh.hpp"
