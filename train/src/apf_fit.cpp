@@ -47,6 +47,12 @@ double clip_to_range(double v, int i) {
   return v < info.lower ? info.lower : (v > info.upper ? info.upper : v);
 }
 
+// Every parameter clipped to its admissible range (kApfParamInfo).
+ApfParams<double> clipped_to_ranges(ApfParams<double> p) {
+  for (int i = 0; i < kApfNumParams; ++i) apf_param(p, i) = clip_to_range(apf_param(p, i), i);
+  return p;
+}
+
 void set_log_bounds(ceres::Problem* problem, double* x) {
   for (int i = 0; i < kApfNumParams; ++i) {
     problem->SetParameterLowerBound(x, i, std::log(kApfParamInfo[i].lower));
@@ -128,10 +134,8 @@ ApfSolveResult solve(ceres::Problem* problem, double* x, const ApfSolveOptions& 
   ceres::Solver::Summary summary;
   ceres::Solve(so, problem, &summary);
   ApfSolveResult r;
-  r.params = params_from_log(x);
   // exp(log(bound)) can round just outside the admissible range.
-  for (int i = 0; i < kApfNumParams; ++i)
-    apf_param(r.params, i) = clip_to_range(apf_param(r.params, i), i);
+  r.params = clipped_to_ranges(params_from_log(x));
   r.initial_cost = summary.initial_cost;
   r.final_cost = summary.final_cost;
   r.iterations = static_cast<int>(summary.iterations.size()) - 1;
@@ -276,9 +280,7 @@ std::vector<ApfParams<double>> apf_fit_starts(const ApfFitOptions& o,
   std::vector<ApfParams<double>> starts;
   for (const ApfParams<double>& warm : o.warm_starts) {
     if (static_cast<int>(starts.size()) == o.starts) break;
-    ApfParams<double> p = warm;
-    for (int i = 0; i < kApfNumParams; ++i) apf_param(p, i) = clip_to_range(apf_param(p, i), i);
-    starts.push_back(p);
+    starts.push_back(clipped_to_ranges(warm));
   }
   for (int k = 0;
        static_cast<int>(starts.size()) < o.starts && k < static_cast<int>(candidates.size()); ++k)
