@@ -26,6 +26,14 @@ MatD random_matrix(int r, int c, Rng& rng, double scale = 1.0) {
   return m;
 }
 
+// max_i |a[i] - b[i]| of two gradients of equal size (callers assert the sizes first).
+double max_abs_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  double worst = 0;
+  for (size_t i = 0; i < a.size() && i < b.size(); ++i)
+    worst = std::fmax(worst, std::fabs(a[i] - b[i]));
+  return worst;
+}
+
 // Options of a small agent for the written-out checks (SacOptions' other defaults kept).
 SacOptions small_options(int obs_dim, int act_dim, std::vector<int> hidden) {
   SacOptions o;
@@ -78,10 +86,7 @@ TEST(Mlp, BackwardMatchesCentralDifferences) {
   net.backward(C, true, &dX);
   const std::vector<double> analytic = stored_gradient(net), numeric = numeric_gradient(net, loss);
   ASSERT_EQ(numeric.size(), analytic.size());
-  double worst = 0;
-  for (size_t i = 0; i < numeric.size(); ++i)
-    worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
-  EXPECT_LT(worst, 1e-7);
+  EXPECT_LT(max_abs_difference(numeric, analytic), 1e-7);
   const double h = 1e-6;
   MatD Xp = X;
   for (Eigen::Index k = 0; k < X.size(); ++k) {
@@ -321,10 +326,7 @@ TEST(SacBehaviourCloning, LossAndGradientMatchTheGaussianLikelihood) {
   const std::vector<double> numeric = cloning_numeric_gradient(before, obs, act);
   const std::vector<double> analytic = actor_stored_gradient(agent);
   ASSERT_EQ(numeric.size(), analytic.size());
-  double worst = 0;
-  for (size_t i = 0; i < numeric.size(); ++i)
-    worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
-  EXPECT_LT(worst, 1e-7);
+  EXPECT_LT(max_abs_difference(numeric, analytic), 1e-7);
   EXPECT_NE(agent.actor_head.layers[0].W, before.actor_head.layers[0].W);
   // Critics and the entropy coefficient are not touched.
   EXPECT_EQ(agent.q1.layers[0].W, before.q1.layers[0].W);
@@ -462,14 +464,11 @@ TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
   EXPECT_NEAR(losses.critic, critic_loss_of(before.q1, before.q2), 1e-12);
 
   Mlp<double> c1 = before.q1, c2 = before.q2;
-  double worst = 0;
   // Compare q1's stored gradient (parameter by parameter, same visiting order).
   std::vector<double> numeric = numeric_gradient(c1, [&] { return critic_loss_of(c1, c2); });
   std::vector<double> analytic = stored_gradient(agent.q1);
   ASSERT_EQ(numeric.size(), analytic.size());
-  for (size_t i = 0; i < numeric.size(); ++i)
-    worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
-  EXPECT_LT(worst, 1e-7) << "critic gradient";
+  EXPECT_LT(max_abs_difference(numeric, analytic), 1e-7) << "critic gradient";
 
   // Actor loss with the *updated* critics and the pre-update alpha.
   auto actor_loss = [&](const SacAgent<double>& a) {
@@ -488,10 +487,7 @@ TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
   numeric = actor_numeric_gradient(before, actor_loss);
   analytic = actor_stored_gradient(agent);
   ASSERT_EQ(numeric.size(), analytic.size());
-  worst = 0;
-  for (size_t i = 0; i < numeric.size(); ++i)
-    worst = std::fmax(worst, std::fabs(numeric[i] - analytic[i]));
-  EXPECT_LT(worst, 1e-6) << "actor gradient";
+  EXPECT_LT(max_abs_difference(numeric, analytic), 1e-6) << "actor gradient";
 
   // Entropy coefficient: first Adam step moves log_alpha by lr against the gradient's sign.
   double mean_logp = 0;

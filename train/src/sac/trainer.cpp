@@ -326,7 +326,7 @@ void Trainer::log_row() {
   const double n = recent_.empty() ? 1.0 : static_cast<double>(recent_.size());
   const double lc = loss_count_ ? static_cast<double>(loss_count_) : 1.0;
   const double t = now_s();
-  steps_per_s_ = (steps_ - rate_window_steps_) / std::max(t - rate_window_start_, 1e-9);
+  steps_per_s_ = window_rate(t);
   rate_window_start_ = t;
   rate_window_steps_ = steps_;
   char row[512];
@@ -343,14 +343,16 @@ void Trainer::log_row() {
   loss_count_ = 0;
 }
 
+double Trainer::window_rate(double t) const {
+  return (steps_ - rate_window_steps_) / std::max(t - rate_window_start_, 1e-9);
+}
+
 void Trainer::progress_line(bool force) {
   const double t = now_s();
   if (!force && t - last_progress_ < 2.0) return;
   last_progress_ = t;
   // The rate of the last metrics interval; before the first row, the rate so far.
-  const double rate = steps_per_s_ > 0
-                          ? steps_per_s_
-                          : (steps_ - rate_window_steps_) / std::max(t - rate_window_start_, 1e-9);
+  const double rate = steps_per_s_ > 0 ? steps_per_s_ : window_rate(t);
   const double eta = rate > 0 ? (config_.total_steps - steps_) / rate : 0;
   double success = 0, ret = 0;
   for (const EpisodeStat& e : recent_) {

@@ -65,6 +65,7 @@ class Trainer {
   void load_state(BinaryReader* r, bool full);
   void log_row();
   void progress_line(bool force);
+  double window_rate(double t) const;  // steps/s since rate_window_start_, at time t
   // Actions for one vector step before learning_starts: uniform, or the demonstrator's.
   void warmup_actions(Mat<float>* actions);
   // Behaviour cloning, then critic warm-up, on the demonstrations (once, at learning_starts).
