@@ -2,6 +2,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Scratch files of the tests (testing::TempDir()) live in the build tree, not in a shared /tmp:
+# two build trees tested at the same time (a fresh clone beside a working copy, say) then never
+# write to the same paths.
+set(EVADE_TEST_TMPDIR ${CMAKE_BINARY_DIR}/test_tmp)
+file(MAKE_DIRECTORY ${EVADE_TEST_TMPDIR})
+
 # evade_add_test(NAME SOURCES ... LIBS ...): one gtest binary, tests discovered by CTest.
 function(evade_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
@@ -10,7 +16,8 @@ function(evade_add_test name)
   target_compile_definitions(${name} PRIVATE EVADE_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
                                              EVADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   evade_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "TEST_TMPDIR=${EVADE_TEST_TMPDIR}")
 endfunction()
 
 include(runtime_tests.cmake)
