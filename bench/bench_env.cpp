@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "evade/train/vec_env.hpp"
+#include "sim/vec_env.hpp"
 
 namespace {
 

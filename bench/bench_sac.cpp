@@ -2,8 +2,8 @@
 // as in the paper's set-up. Compare with bench/sac_update_torch.py run in the same session.
 #include <benchmark/benchmark.h>
 
-#include "evade/train/sac/replay_buffer.hpp"
-#include "evade/train/sac/sac_agent.hpp"
+#include "sac/replay_buffer.hpp"
+#include "sac/sac_agent.hpp"
 
 namespace {
 

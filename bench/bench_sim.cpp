@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "evade/runtime/benchmark_spec.hpp"
-#include "evade/train/sim_state.hpp"
+#include "sim/sim_state.hpp"
 
 namespace {
 

@@ -3,7 +3,7 @@
 #   evade-firmware-record   records a host SIL episode's HAL inputs (build time, for the replay)
 #   evade-firmware-replay   the on-target checks (golden vectors, recorded episode) on the host
 #   firmware_m7             the Cortex-M7 images (ExternalProject, own toolchain), if installed
-# The SIL controller (`evade eval --controller firmware:...`, train/src/firmware_controller.cpp)
+# The SIL controller (`evade eval --controller firmware:...`, train/controllers/firmware_controller.cpp)
 # is added to evade_train from here, because it needs the firmware targets defined below.
 
 set(EVADE_FIRMWARE_POLICY evade_shipped_policy)  # the generated policy the firmware links
@@ -33,7 +33,7 @@ endif()
 add_library(evade_firmware_sil INTERFACE)
 target_include_directories(evade_firmware_sil INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/sil)
 target_link_libraries(evade_firmware_sil INTERFACE evade_firmware)
-target_sources(evade_train PRIVATE ${PROJECT_SOURCE_DIR}/train/src/firmware_controller.cpp)
+target_sources(evade_train PRIVATE ${PROJECT_SOURCE_DIR}/train/controllers/firmware_controller.cpp)
 target_link_libraries(evade_train PUBLIC evade_firmware_sil)
 
 find_package(CLI11 REQUIRED)

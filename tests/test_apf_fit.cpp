@@ -7,14 +7,14 @@
 #include <fstream>
 #include <string>
 
+#include "apf/apf_fit.hpp"
+#include "apf/apf_params_file.hpp"
+#include "controllers/apf_controller.hpp"
+#include "controllers/apf_supervised_controller.hpp"
+#include "controllers/controller.hpp"
 #include "evade/runtime/observation.hpp"
-#include "evade/train/apf_controller.hpp"
-#include "evade/train/apf_fit.hpp"
-#include "evade/train/apf_params_file.hpp"
-#include "evade/train/apf_supervised_controller.hpp"
-#include "evade/train/controller.hpp"
-#include "evade/train/evaluator.hpp"
-#include "evade/train/reach_env.hpp"
+#include "eval/evaluator.hpp"
+#include "sim/reach_env.hpp"
 
 namespace {
 

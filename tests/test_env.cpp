@@ -7,13 +7,13 @@
 #include <cstring>
 #include <random>
 
+#include "controllers/scripted_controller.hpp"
 #include "evade/runtime/benchmark_spec.hpp"
 #include "evade/runtime/kinematics.hpp"
 #include "evade/runtime/observation.hpp"
-#include "evade/train/evaluator.hpp"
-#include "evade/train/reach_env.hpp"
-#include "evade/train/scripted_controller.hpp"
-#include "evade/train/vec_env.hpp"
+#include "eval/evaluator.hpp"
+#include "sim/reach_env.hpp"
+#include "sim/vec_env.hpp"
 
 namespace {
 

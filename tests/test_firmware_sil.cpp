@@ -1,5 +1,5 @@
-// Host SIL (firmware/sil, train/src/firmware_controller.cpp): the firmware application in the
-// MuJoCo benchmark must give, episode by episode, exactly the outcomes of policy+apf with the
+// Host SIL (firmware/sil, train/controllers/firmware_controller.cpp): the firmware application in
+// the MuJoCo benchmark must give, episode by episode, exactly the outcomes of policy+apf with the
 // same model and APF parameters (the firmware runs the generated code, policy+apf the reference
 // evaluator: bit-identical by docs/arithmetic.md), with the clearance rule on (APF cycles) and
 // off. And `evade eval --controller firmware:...` works and refuses what it cannot run.
@@ -9,11 +9,11 @@
 #include <memory>
 #include <string>
 
-#include "evade/train/apf_supervised_controller.hpp"
-#include "evade/train/evaluator.hpp"
-#include "evade/train/firmware_controller.hpp"
-#include "evade/train/sim_model.hpp"
+#include "controllers/apf_supervised_controller.hpp"
+#include "controllers/firmware_controller.hpp"
 #include "evade_cli_test_util.hpp"
+#include "eval/evaluator.hpp"
+#include "sim/sim_model.hpp"
 
 namespace {
 

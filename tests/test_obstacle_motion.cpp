@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "evade/runtime/benchmark_spec.hpp"
-#include "evade/train/obstacle_motion.hpp"
-#include "evade/train/perturbation.hpp"
-#include "evade/train/rng.hpp"
+#include "sim/obstacle_motion.hpp"
+#include "sim/perturbation.hpp"
+#include "sim/rng.hpp"
 
 namespace evade {
 namespace {

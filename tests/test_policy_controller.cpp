@@ -9,8 +9,8 @@
 #include <string>
 
 #include "codegen_test_util.hpp"
-#include "evade/train/controller.hpp"
-#include "evade/train/policy_controller.hpp"
+#include "controllers/controller.hpp"
+#include "controllers/policy_controller.hpp"
 #include "evade_shipped_policy.hpp"
 
 namespace {

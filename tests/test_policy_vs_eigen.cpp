@@ -12,8 +12,8 @@
 #include "codegen_test_rich.hpp"
 #include "evade/codegen/prepared_policy.hpp"
 #include "evade/model_file/policy_model.hpp"
-#include "evade/train/sac/sac_agent.hpp"
 #include "evade_shipped_policy.hpp"
+#include "sac/sac_agent.hpp"
 
 namespace {
 

@@ -9,9 +9,9 @@
 #include <utility>
 #include <vector>
 
-#include "evade/train/sac/adam.hpp"
-#include "evade/train/sac/mlp.hpp"
-#include "evade/train/sac/sac_agent.hpp"
+#include "sac/adam.hpp"
+#include "sac/mlp.hpp"
+#include "sac/sac_agent.hpp"
 
 namespace {
 

@@ -9,10 +9,10 @@
 #include <fstream>
 
 #include "evade/model_file/policy_model.hpp"
-#include "evade/train/evaluator.hpp"
-#include "evade/train/sac/replay_buffer.hpp"
-#include "evade/train/sac/sac_agent.hpp"
-#include "evade/train/sac/trainer.hpp"
+#include "eval/evaluator.hpp"
+#include "sac/replay_buffer.hpp"
+#include "sac/sac_agent.hpp"
+#include "sac/trainer.hpp"
 
 namespace {
 

@@ -9,8 +9,8 @@
 #include "evade/runtime/benchmark_spec.hpp"
 #include "evade/runtime/kinematics.hpp"
 #include "evade/runtime/robot_geometry.hpp"
-#include "evade/train/sim_model.hpp"
-#include "evade/train/sim_state.hpp"
+#include "sim/sim_model.hpp"
+#include "sim/sim_state.hpp"
 
 namespace {
 

@@ -11,7 +11,7 @@
 #include "evade/runtime/benchmark_spec.hpp"
 #include "evade/runtime/kinematics.hpp"
 #include "evade/runtime/robot_geometry.hpp"
-#include "evade/train/task_sampler.hpp"
+#include "sim/task_sampler.hpp"
 
 namespace evade {
 namespace {

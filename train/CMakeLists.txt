@@ -7,33 +7,40 @@ find_package(OpenMP REQUIRED)  # Eigen parallelises its GEMMs with it (TrainConf
 find_package(Ceres REQUIRED)
 
 add_library(evade_train STATIC
-  src/mjcf.cpp
-  src/sim_model.cpp
-  src/sim_state.cpp
-  src/obstacle_motion.cpp
-  src/perturbation.cpp
-  src/task_sampler.cpp
-  src/reach_env.cpp
-  src/thread_pool.cpp
-  src/evaluator.cpp
-  src/scripted_controller.cpp
-  src/controller_factory.cpp
-  src/policy_controller.cpp
-  src/apf_controller.cpp
-  src/apf_params_file.cpp
-  src/apf_rollout.cpp
-  src/apf_fit.cpp
-  src/apf_supervised_controller.cpp
-  src/vec_env.cpp
-  src/sac/train_config.cpp
-  src/sac/sac_checkpoint.cpp
-  src/sac/trainer.cpp
+  # sim/: the benchmark simulation (MuJoCo scene, obstacle paths, episodes, vectorised stepping)
+  sim/mjcf.cpp
+  sim/sim_model.cpp
+  sim/sim_state.cpp
+  sim/obstacle_motion.cpp
+  sim/perturbation.cpp
+  sim/task_sampler.cpp
+  sim/reach_env.cpp
+  sim/vec_env.cpp
+  # common/: host utilities (thread pool)
+  common/thread_pool.cpp
+  # controllers/: everything `evade eval --controller KIND` can run
+  controllers/scripted_controller.cpp
+  controllers/controller_factory.cpp
+  controllers/policy_controller.cpp
+  controllers/apf_controller.cpp
+  controllers/apf_supervised_controller.cpp
+  # apf/: APF parameter files and the Ceres fit
+  apf/apf_params_file.cpp
+  apf/apf_rollout.cpp
+  apf/apf_fit.cpp
+  # eval/: the evaluation protocol
+  eval/evaluator.cpp
+  # sac/: the Soft Actor-Critic trainer
+  sac/train_config.cpp
+  sac/sac_checkpoint.cpp
+  sac/trainer.cpp
 )
 add_library(evade::train ALIAS evade_train)
-target_include_directories(evade_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Headers sit beside their sources, included by concern: "sim/reach_env.hpp", "sac/trainer.hpp".
+target_include_directories(evade_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(evade_train PUBLIC evade::runtime evade::model_file evade::codegen mujoco::mujoco Eigen3::Eigen
                                           nlohmann_json::nlohmann_json)
-target_link_libraries(evade_train PRIVATE Ceres::ceres)  # APF fit (src/apf_fit.cpp) only
+target_link_libraries(evade_train PRIVATE Ceres::ceres)  # APF fit (apf/apf_fit.cpp) only
 # The exported model records the commit it was trained from: a header re-stamped at every build
 # (rewritten only when the commit changes), so it cannot go stale between configure runs.
 # Link evade_build_info to include "evade/build_info.hpp".

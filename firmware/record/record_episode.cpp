@@ -18,12 +18,12 @@
 #include <stdexcept>
 #include <vector>
 
+#include "controllers/firmware_controller.hpp"
 #include "evade/firmware/output_hash.hpp"
-#include "evade/train/firmware_controller.hpp"
-#include "evade/train/obstacle_motion.hpp"
-#include "evade/train/reach_env.hpp"
-#include "evade/train/task_sampler.hpp"
 #include "recording_layout.hpp"
+#include "sim/obstacle_motion.hpp"
+#include "sim/reach_env.hpp"
+#include "sim/task_sampler.hpp"
 
 namespace {
 

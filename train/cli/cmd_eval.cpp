@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "evade/train/apf_supervised_controller.hpp"
-#include "evade/train/evaluator.hpp"
+#include "controllers/apf_supervised_controller.hpp"
+#include "eval/evaluator.hpp"
 #include "output_file.hpp"
 
 namespace evade::cli {

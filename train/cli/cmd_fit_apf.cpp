@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "apf/apf_fit.hpp"
+#include "apf/apf_params_file.hpp"
 #include "commands.hpp"
-#include "evade/train/apf_fit.hpp"
-#include "evade/train/apf_params_file.hpp"
 #include "output_file.hpp"
 
 namespace evade::cli {

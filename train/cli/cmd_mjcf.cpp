@@ -3,7 +3,7 @@
 #include <fstream>
 
 #include "commands.hpp"
-#include "evade/train/mjcf.hpp"
+#include "sim/mjcf.hpp"
 
 namespace evade::cli {
 

@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "commands.hpp"
-#include "evade/train/sac/trainer.hpp"
+#include "sac/trainer.hpp"
 
 namespace evade::cli {
 

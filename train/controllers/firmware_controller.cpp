@@ -1,0 +1,80 @@
+#include "controllers/firmware_controller.hpp"
+
+#include <stdexcept>
+
+#include "apf/apf_params_file.hpp"
+#include "controllers/apf_supervised_controller.hpp"
+#include "evade/model_file/content_hash.hpp"
+#include "evade/model_file/safetensors.hpp"
+
+namespace evade {
+
+FirmwareController::FirmwareController(const firmware::FirmwareConfig& config)
+    : config_(config), state_(std::make_unique<firmware::FirmwareState>()) {
+  reset();
+}
+
+void FirmwareController::reset() {
+  firmware::firmware_reset(config_, state_.get());
+  cycle_ = 0;
+}
+
+void FirmwareController::step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoints]) {
+  hal_.set_inputs(in, cycle_ * 10000u);  // simulated 100 Hz clock, as policy+apf
+  firmware::firmware_cycle(config_, state_.get(), hal_);
+  for (int j = 0; j < ur5e::kNumJoints; ++j) qdot_cmd[j] = hal_.command()[j];
+  ++cycle_;
+}
+
+firmware::FirmwareConfig firmware_config(const std::string& apf_params, float apf_clearance,
+                                         int apf_hold_cycles) {
+  firmware::FirmwareConfig config;
+  config.supervisor.apf = apf_params_cast<float>(load_apf_param_file(apf_params).params);
+  config.supervisor.apf_clearance = apf_clearance;
+  config.supervisor.apf_hold_cycles = apf_hold_cycles;
+  return config;
+}
+
+namespace {
+
+// The firmware runs the code generated from one model: refuse any other file.
+void check_compiled_model(const std::string& path) {
+  std::string hash;
+  try {
+    hash = tensor_content_hash(read_safetensors(path).tensors);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument("controller 'firmware': cannot read model file: " +
+                                std::string(e.what()));
+  }
+  if (hash != firmware::policy::kContentHash)
+    throw std::invalid_argument(
+        "controller 'firmware': model file '" + path + "' has content hash " + hash +
+        ", but the firmware is built with the generated code of '" + firmware::policy::kModelFile +
+        "' (" + firmware::policy::kContentHash +
+        "); use that file or rebuild the firmware for this model");
+}
+
+}  // namespace
+
+bool make_firmware_factory(const std::string& spec, ControllerFactory* out) {
+  const std::string kPrefix = "firmware:";
+  if (spec.rfind(kPrefix, 0) != 0) return false;
+  // Same argument form as policy+apf:MODEL,PARAMS[,clearance=M][,hold=N].
+  SupervisedSpec s;
+  try {
+    parse_supervised_spec("policy+apf:" + spec.substr(kPrefix.size()), &s);
+  } catch (const std::invalid_argument& e) {
+    std::string msg = e.what();
+    const std::string from = "'policy+apf'";
+    const size_t at = msg.find(from);
+    if (at != std::string::npos) msg.replace(at, from.size(), "'firmware'");
+    throw std::invalid_argument(msg);
+  }
+  check_compiled_model(s.primary.substr(std::string("policy:").size()));
+  const firmware::FirmwareConfig config =
+      firmware_config(s.apf_params, s.apf_clearance, s.apf_hold_cycles);
+  *out = [config] { return std::make_unique<FirmwareController>(config); };
+  return true;
+}
+
+}  // namespace evade

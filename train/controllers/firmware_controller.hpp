@@ -1,0 +1,40 @@
+// The firmware (firmware/) in the loop, for `evade eval`:
+//   firmware:MODEL.safetensors,PARAMS.json[,clearance=M][,hold=N]
+// The same application code as on the robot (firmware_cycle: generated policy, supervisor, APF
+// fallback) with the host SIL HAL. The firmware is compiled with the generated code of the
+// shipped model, so MODEL must be that model (its content hash is checked); episode by episode
+// the outcomes equal `policy+apf:MODEL,PARAMS[,...]` (tests/test_firmware_sil.cpp).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "controllers/controller.hpp"
+#include "evade/firmware/firmware.hpp"
+#include "sil_hal.hpp"
+
+namespace evade {
+
+class FirmwareController : public Controller {
+ public:
+  explicit FirmwareController(const firmware::FirmwareConfig& config);
+  void reset() override;
+  void step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoints]) override;
+  const firmware::FirmwareState& state() const { return *state_; }
+
+ private:
+  firmware::FirmwareConfig config_;
+  std::unique_ptr<firmware::FirmwareState> state_;  // ~4 KB: a static object on the robot
+  firmware::SilHal hal_;
+  uint32_t cycle_ = 0;
+};
+
+// Returns false if `spec` is not "firmware:..."; otherwise a factory, or std::invalid_argument
+// naming the part that is wrong (syntax, parameter file, a model other than the compiled one).
+bool make_firmware_factory(const std::string& spec, ControllerFactory* out);
+
+// The firmware configuration for an APF parameter file and the clearance rule (as policy+apf).
+firmware::FirmwareConfig firmware_config(const std::string& apf_params, float apf_clearance,
+                                         int apf_hold_cycles);
+
+}  // namespace evade
