@@ -7,3 +7,7 @@ if(Ceres_FOUND)
     SOURCES test_kinematics_jet.cpp
     LIBS evade::runtime Ceres::ceres)
 endif()
+# The predictive safety filter (issue 14, item 3).
+evade_add_test(test_safety_filter
+  SOURCES test_safety_filter.cpp
+  LIBS evade::runtime)
