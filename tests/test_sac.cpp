@@ -439,6 +439,31 @@ TEST(SacUpdate, BootstrapValueIsClippedAtTheSoftReturnBound) {
   EXPECT_GT(loss_loose, loss_clipped + 100.0);  // the bound did bite
 }
 
+// Visits every parameter of the network without a gradient (targets keep none).
+void for_each_value(const Mlp<double>& net, const std::function<void(double)>& fn) {
+  for (const Linear<double>& l : net.layers) {
+    for (Eigen::Index k = 0; k < l.W.size(); ++k) fn(l.W.data()[k]);
+    for (Eigen::Index k = 0; k < l.b.size(); ++k) fn(l.b.data()[k]);
+  }
+}
+
+std::vector<double> values(const Mlp<double>& net) {
+  std::vector<double> v;
+  for_each_value(net, [&](double p) { v.push_back(p); });
+  return v;
+}
+
+// One PyTorch Adam step (lr 3e-4, betas 0.9/0.999, eps 1e-8, first step) on every parameter of
+// `before` with the gradients `grad`, written out here.
+std::vector<double> adam_first_step(const Mlp<double>& before, const std::vector<double>& grad) {
+  std::vector<double> p = values(before);
+  for (size_t i = 0; i < p.size(); ++i) {
+    const double m = 0.1 * grad[i], v = 0.001 * grad[i] * grad[i];
+    p[i] -= 3e-4 * (m / 0.1) / (std::sqrt(v / 0.001) + 1e-8);
+  }
+  return p;
+}
+
 TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
   Rng rng(21);
   SacOptions o = small_options(3, 2, {6, 5});
@@ -448,6 +473,11 @@ TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
   // Make the targets differ from the critics, as after some training.
   for_each_param(agent.q1_target, [&](double& p, double) { p += 0.05 * rng.normal(); });
   for_each_param(agent.q2_target, [&](double& p, double) { p += 0.05 * rng.normal(); });
+  // A mid-run entropy optimiser: past Adam's first step the move depends on the gradient's
+  // size, not only its sign.
+  agent.alpha_opt.t = 3;
+  agent.alpha_opt.m = 0.04;
+  agent.alpha_opt.v = 0.003;
   const SacAgent<double> before = agent;
 
   const int B = 5;
@@ -463,12 +493,21 @@ TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
   };
   EXPECT_NEAR(losses.critic, critic_loss_of(before.q1, before.q2), 1e-12);
 
+  // Both critics' stored gradients, parameter by parameter (same visiting order), and the Adam
+  // step each took with them.
   Mlp<double> c1 = before.q1, c2 = before.q2;
-  // Compare q1's stored gradient (parameter by parameter, same visiting order).
-  std::vector<double> numeric = numeric_gradient(c1, [&] { return critic_loss_of(c1, c2); });
-  std::vector<double> analytic = stored_gradient(agent.q1);
-  ASSERT_EQ(numeric.size(), analytic.size());
-  EXPECT_LT(max_abs_difference(numeric, analytic), 1e-7) << "critic gradient";
+  const std::vector<double> numeric_q1 =
+      numeric_gradient(c1, [&] { return critic_loss_of(c1, c2); });
+  const std::vector<double> numeric_q2 =
+      numeric_gradient(c2, [&] { return critic_loss_of(c1, c2); });
+  const std::vector<double> stored_q1 = stored_gradient(agent.q1),
+                            stored_q2 = stored_gradient(agent.q2);
+  ASSERT_EQ(numeric_q1.size(), stored_q1.size());
+  ASSERT_EQ(numeric_q2.size(), stored_q2.size());
+  EXPECT_LT(max_abs_difference(numeric_q1, stored_q1), 1e-7) << "q1 gradient";
+  EXPECT_LT(max_abs_difference(numeric_q2, stored_q2), 1e-7) << "q2 gradient";
+  EXPECT_LT(max_abs_difference(values(agent.q1), adam_first_step(before.q1, stored_q1)), 1e-15);
+  EXPECT_LT(max_abs_difference(values(agent.q2), adam_first_step(before.q2, stored_q2)), 1e-15);
 
   // Actor loss with the *updated* critics and the pre-update alpha.
   auto actor_loss = [&](const SacAgent<double>& a) {
@@ -484,25 +523,46 @@ TEST(SacUpdate, GradientsAndStepsMatchIndependentComputation) {
     return l / B;
   };
   EXPECT_NEAR(losses.actor, actor_loss(before), 1e-12);
-  numeric = actor_numeric_gradient(before, actor_loss);
-  analytic = actor_stored_gradient(agent);
+  const std::vector<double> numeric = actor_numeric_gradient(before, actor_loss);
+  const std::vector<double> analytic = actor_stored_gradient(agent);
   ASSERT_EQ(numeric.size(), analytic.size());
   EXPECT_LT(max_abs_difference(numeric, analytic), 1e-6) << "actor gradient";
 
-  // Entropy coefficient: first Adam step moves log_alpha by lr against the gradient's sign.
-  double mean_logp = 0;
-  for (const Sample& s : samples) {
-    std::vector<double> act;
-    double logp;
-    actor_scalar(before, s.obs, s.eps_pi, &act, &logp);
-    mean_logp += logp / B;
-  }
-  const double g_alpha = -(mean_logp + o.target_entropy);
-  EXPECT_NEAR(agent.log_alpha, std::log(0.3) - 3e-4 * g_alpha / (std::fabs(g_alpha) + 1e-8), 1e-12);
+  // Entropy coefficient: the loss -log_alpha (mean log pi + target entropy) written out, its
+  // central difference in log_alpha, the gradient the optimiser stored in its first moment
+  // (m = 0.9 m0 + 0.1 g), and the step Adam took with it.
+  auto alpha_loss = [&](double log_a) {
+    double mean_logp = 0;
+    for (const Sample& s : samples) {
+      std::vector<double> act;
+      double logp;
+      actor_scalar(before, s.obs, s.eps_pi, &act, &logp);
+      mean_logp += logp / B;
+    }
+    return -log_a * (mean_logp + o.target_entropy);
+  };
+  const double la0 = before.log_alpha, h = 1e-6;
+  const double g_alpha = (alpha_loss(la0 + h) - alpha_loss(la0 - h)) / (2 * h);
+  EXPECT_NEAR(losses.alpha_loss, alpha_loss(la0), 1e-12);
+  const ScalarAdam& opt = agent.alpha_opt;
+  EXPECT_EQ(opt.t, 4);
+  EXPECT_NEAR((opt.m - 0.9 * 0.04) / 0.1, g_alpha, 1e-8) << "stored alpha gradient";
+  EXPECT_NEAR((opt.v - 0.999 * 0.003) / 0.001, g_alpha * g_alpha, 1e-7);
+  const double m = 0.9 * 0.04 + 0.1 * g_alpha, v = 0.999 * 0.003 + 0.001 * g_alpha * g_alpha;
+  const double step =
+      3e-4 / (1 - std::pow(0.9, 4)) * m / (std::sqrt(v) / std::sqrt(1 - std::pow(0.999, 4)) + 1e-8);
+  EXPECT_NEAR(agent.log_alpha, la0 - step, 1e-12);
 
-  // Polyak: target = tau * new + (1 - tau) * old target.
-  const double w_new = agent.q1.layers[0].W(0, 0), w_old = before.q1_target.layers[0].W(0, 0);
-  EXPECT_NEAR(agent.q1_target.layers[0].W(0, 0), 0.005 * w_new + 0.995 * w_old, 1e-15);
+  // Polyak, every parameter of both targets: target = tau * new critic + (1 - tau) * old target.
+  for (int i = 0; i < 2; ++i) {
+    const std::vector<double> fresh = values(i == 0 ? agent.q1 : agent.q2),
+                              old = values(i == 0 ? before.q1_target : before.q2_target),
+                              got = values(i == 0 ? agent.q1_target : agent.q2_target);
+    ASSERT_EQ(got.size(), fresh.size());
+    std::vector<double> expected(fresh.size());
+    for (size_t k = 0; k < fresh.size(); ++k) expected[k] = 0.005 * fresh[k] + 0.995 * old[k];
+    EXPECT_LT(max_abs_difference(got, expected), 1e-15) << "target critic " << i + 1;
+  }
 }
 
 }  // namespace
