@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -109,53 +110,71 @@ TEST(SafetyFilter, NearButMovingAwayPassesBitForBit) {
   EXPECT_EQ(std::memcmp(out.qdot, nominal, sizeof nominal), 0);
 }
 
-// Head-on: an obstacle approaching the forearm at constant speed while the nominal command
-// drives the forearm into it. After every solve the command obeys the barrier condition,
-// recomputed in double from the same prediction.
+// Head-on: an obstacle approaching the forearm at constant speed (exact samples, so both
+// predictors give the same straight-line prediction) while the nominal command drives the forearm
+// into it. After every feasible solve the command meets each row of step 6, recomputed in double:
+// the predicted clearance at every t_i within the activation distance stays >= margin.
 TEST(SafetyFilter, HeadOnApproachMeetsTheBarrierConditionAfterTheSolve) {
   SafetyFilterConfig cfg;
   cfg.sweeps = kSafetyFilterMaxSweeps;
+  cfg.horizons = 3;
+  cfg.escape = 0.5f;
   SafetyFilterState st;
   safety_filter_reset(&st, cfg);
   Frame<float> frame[ur5e::kNumLinks];
   link_frames(kHome, frame);
   const Segment<float> seg = capsule_segment(frame, 4);
   const Vec3<float> mid = 0.5f * (seg.a + seg.b);
-  const float r = 0.05f, speed = 0.5f;  // approaches from below along +z
+  const float r = 0.05f, speed = 0.3f;  // approaches from below along +z
   float nominal[kJ];
   {
     const double c[3] = {mid.x, mid.y, mid.z - 0.3};
     const RowD row = row_double(kHome, 4, c, r);  // n points from the obstacle to the arm: +z
     double gn = 0;
     for (int j = 0; j < kJ; ++j) gn += row.g[j] * row.g[j];
-    for (int j = 0; j < kJ; ++j) nominal[j] = static_cast<float>(-1.0 * row.g[j] / std::sqrt(gn));
+    for (int j = 0; j < kJ; ++j) nominal[j] = static_cast<float>(-0.3 * row.g[j] / std::sqrt(gn));
   }
-  int solved = 0;
-  for (int i = 0; i < 60; ++i) {
+  float q[kJ];
+  for (int j = 0; j < kJ; ++j) q[j] = kHome[j];
+  int solved = 0, checked = 0;
+  for (int i = 0; i < 90; ++i) {
     const float cz = (mid.z - 0.3f) + speed * cfg.dt * static_cast<float>(i);
     const float v_before[kJ] = {st.velocity[0], st.velocity[1], st.velocity[2],
                                 st.velocity[3], st.velocity[4], st.velocity[5]};
-    const RawInputs raw = inputs_at(kHome, mid.x, mid.y, cz, r);
+    const RawInputs raw = inputs_at(q, mid.x, mid.y, cz, r);
     const SafetyFilterOutput out = run_steps(cfg, &st, raw, nominal);
-    if (!out.acted || (out.flags & kSfInfeasible)) continue;
+    float q_before[kJ];
+    for (int j = 0; j < kJ; ++j) {
+      q_before[j] = q[j];
+      q[j] = q[j] + st.velocity[j] * cfg.dt;  // the robot follows the velocity model
+    }
+    if (!out.acted || (out.flags & kSfInfeasible) || i < kVelocityWindow) continue;
     ++solved;
-    const double vz = i >= 1 ? speed : 0.0;  // the slope of the samples seen so far
-    const double c[3] = {mid.x, mid.y, cz};
     for (int k = 1; k < ur5e::kNumCapsules; ++k) {
-      const RowD row = row_double(kHome, k, c, r);
-      double gv = 0, gu = 0;
-      for (int j = 0; j < kJ; ++j) {
-        gv += row.g[j] * v_before[j];
-        gu += row.g[j] * out.qdot[j];
+      for (int h = 1; h <= cfg.horizons; ++h) {
+        const double t = h * double(cfg.horizon_step);
+        const double c[3] = {mid.x, mid.y, cz + speed * t};
+        const RowD row = row_double(q_before, k, c, r);
+        if (row.h >= cfg.activation_distance) continue;
+        double gv = 0, gu = 0, g1 = 0;
+        for (int j = 0; j < kJ; ++j) {
+          gv += row.g[j] * v_before[j];
+          gu += row.g[j] * out.qdot[j];
+          g1 += std::fabs(row.g[j]);
+        }
+        const double late = t > cfg.dt ? t - cfg.dt : 0.0;
+        const double credit = 0.5 * cfg.escape * cfg.max_accel * g1 * late * late;
+        const double predicted =
+            row.h + gv * std::min(t, double(cfg.lag)) + gu * (t - cfg.lag) + credit;
+        // Only the binding t_i of each capsule is a row; the others hold with the solution too
+        // here (a straight approach), within float rounding.
+        EXPECT_GE(predicted, cfg.margin - 1e-4) << "cycle " << i << " capsule " << k << " t " << t;
+        ++checked;
       }
-      const double nv = row.n[2] * vz;
-      const double h_lag = row.h + cfg.lag * (gv - nv);
-      if (h_lag >= cfg.activation_distance) continue;
-      const double bound = nv - cfg.gamma * (h_lag - cfg.margin);
-      EXPECT_GE(gu, bound - 2e-3) << "cycle " << i << " capsule " << k;
     }
   }
   EXPECT_GT(solved, 5);  // the case really exercised the solver
+  EXPECT_GT(checked, 10);
 }
 
 // Closed loop on the velocity model: a zero nominal command, an obstacle sweeping into the
@@ -436,6 +455,21 @@ TEST(SafetyFilter, PersistentFaultStopsWithinTheRamp) {
   out = run_steps(cfg, &st, raw, nominal);
   EXPECT_FALSE(out.acted);
   EXPECT_EQ(std::memcmp(out.qdot, nominal, sizeof nominal), 0);
+}
+
+// A finite nominal beyond the speed limit is clipped, as the robot would; no stop.
+TEST(SafetyFilter, NominalBeyondTheSpeedLimitIsClipped) {
+  SafetyFilterConfig cfg;
+  SafetyFilterState st;
+  safety_filter_reset(&st, cfg);
+  const float nominal[kJ] = {5.0f, -1e30f, 0.5f, 0.0f, 0.0f, 0.0f};
+  const SafetyFilterOutput out =
+      run_steps(cfg, &st, inputs_at(kHome, 5.0f, 5.0f, 5.0f, 0.06f), nominal);
+  EXPECT_TRUE(out.flags & kSfNominalClipped);
+  EXPECT_FALSE(out.flags & kSfStop);
+  EXPECT_EQ(out.qdot[0], cfg.max_speed);
+  EXPECT_EQ(out.qdot[1], -cfg.max_speed);
+  EXPECT_EQ(out.qdot[2], 0.5f);
 }
 
 TEST(SafetyFilter, SameInputsGiveTheSameBits) {

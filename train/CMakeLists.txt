@@ -24,6 +24,8 @@ add_library(evade_train STATIC
   controllers/policy_controller.cpp
   controllers/apf_controller.cpp
   controllers/apf_supervised_controller.cpp
+  controllers/filter_controller.cpp
+  controllers/safety_filter_params_file.cpp
   # apf/: APF parameter files and the Ceres fit
   apf/apf_params_file.cpp
   apf/apf_rollout.cpp

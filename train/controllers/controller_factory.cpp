@@ -4,6 +4,7 @@
 #include "controllers/apf_controller.hpp"
 #include "controllers/apf_supervised_controller.hpp"
 #include "controllers/controller.hpp"
+#include "controllers/filter_controller.hpp"
 #include "controllers/firmware_controller.hpp"
 #include "controllers/policy_controller.hpp"
 #include "controllers/scripted_controller.hpp"
@@ -13,6 +14,8 @@ namespace evade {
 ControllerFactory make_controller_factory(const std::string& spec) {
   SupervisedSpec supervised;  // policy+apf:MODEL,PARAMS / supervised:KIND[:ARG],PARAMS
   if (parse_supervised_spec(spec, &supervised)) return make_supervised_factory(supervised, nullptr);
+  FilterSpec filter;  // filter:KIND[:ARG][,PARAMS] / policy+filter:MODEL[,PARAMS]
+  if (parse_filter_spec(spec, &filter)) return make_filter_factory(filter, nullptr);
   ControllerFactory firmware;  // firmware:MODEL,PARAMS[,...]: the firmware in the loop
   if (make_firmware_factory(spec, &firmware)) return firmware;
   const size_t colon = spec.find(':');
@@ -41,7 +44,8 @@ ControllerFactory make_controller_factory(const std::string& spec) {
   }
   throw std::invalid_argument(
       "unknown controller kind '" + kind +
-      "' (known: scripted, zero, apf, policy, policy+apf, supervised, firmware)");
+      "' (known: scripted, zero, apf, policy, policy+apf, supervised, firmware, filter, "
+      "policy+filter)");
 }
 
 }  // namespace evade

@@ -1,36 +1,42 @@
 // Predictive safety filter (docs/safety_filter.md): between the policy's joint velocity command
-// and the robot, it changes the command as little as possible so that, under a constant-velocity
-// prediction of the observed obstacle and the robot's acceleration ramp, every collision
-// capsule's clearance obeys a control barrier function (CBF) condition:
-//   minimise sum_j (u_j - r_j)^2  subject to  g_k . u >= n_k . v_obs - gamma (h'_k - margin)
+// and the robot, it changes the command as little as possible so that, under a prediction of the
+// observed obstacle and the robot's acceleration ramp, every collision capsule keeps a margin at
+// each of a few prediction times t_i (a discrete-time barrier over a short horizon, with credit
+// for the escape the robot can still make after this cycle):
+//   minimise sum_j (u_j - r_j)^2  subject to, per capsule k, its binding t_i:
+//     h_k(t_i) + g_k . v min(t_i, lag) + g_k . u (t_i - lag) + escape credit >= margin
 // over the velocities the robot can reach this cycle (r = the nominal command clipped to them).
 //
 // Steps, in this order every cycle:
 //   1. a velocity model in the caller's state that is non-finite or beyond max_speed
-//      (corrupt memory) is reset to zero                                              (state-reset)
+//      (corrupt memory) is reset to zero                                           (state-reset)
 //   2. joint angles non-finite or outside the UR5e limits, obstacle centre/radius
-//      non-finite or implausible, nominal command missing, non-finite or beyond
-//      max_speed: forget the obstacle history and ramp to a stop                    (stop)
+//      non-finite or implausible, nominal command missing or non-finite: forget the
+//      obstacle history and ramp to a stop                                         (stop)
+//      A finite nominal beyond +-max_speed is clipped to it, as the robot would (nominal-clipped)
 //   3. fewer than recovery_cycles good cycles since a stop: ramp to a stop while
-//      the velocity estimator refills                                                (recovering)
-//   4. obstacle velocity: least-squares slope of the observed centres
-//      (obs_update_velocity), its magnitude limited to max_obstacle_speed;
-//      predicted centre c = observed + v_obs * prediction_time
-//   5. per capsule k (moving links only): closest point p_k to c, clearance
-//      h_k = |p_k - c| - r_k - r, normal n_k = (p_k - c) / |p_k - c|, g_k = J_k^T n_k;
-//      h'_k = h_k + lag * (g_k . v - n_k . v_obs) (the clearance when the command
-//      takes effect, v = the robot's velocity model); a constraint row if
-//      h'_k < activation_distance
-//   6. reachable box lo_j..hi_j = [v_j - max_accel dt, v_j + max_accel dt] within
-//      +-max_speed; r = nominal clipped to it. If r satisfies every row, the output
-//      is the nominal command, bit for bit                                           (pass)
-//   7. otherwise `sweeps` sweeps of Hildreth's dual coordinate ascent over the rows
+//      the velocity estimator refills                                              (recovering)
+//   4. the obstacle now: observed centre + least-squares slope (obs_update_velocity),
+//      or with predictor 1 a least-squares quadratic over fit_window samples (position,
+//      velocity, acceleration); speed limited to max_obstacle_speed (obstacle-speed-cut) centres
+//      c_i predicted at t_i = i horizon_step, i = 1..horizons: constant velocity (0) or constant
+//      turn rate and path acceleration (1)
+//   5. the reachable box lo_j..hi_j = [v_j - max_accel dt, v_j + max_accel dt] within
+//      +-max_speed (v = the robot's velocity model); r = nominal clipped to it
+//   6. per capsule k (moving links only) and t_i: closest point p_k to c_i at the
+//      measured pose, h_k = |p_k - c_i| - r_k - r, n_k = (p_k - c_i) / |p_k - c_i|,
+//      g_k = J_k(p_k)^T n_k; if h_k < activation_distance the row
+//        g_k . u >= (margin - h_k - g_k . v min(t_i, lag) - credit) / (t_i - lag),
+//        credit = escape * max_accel * |g_k|_1 * (t_i - dt)^2 / 2 (t_i > dt),
+//      one row per capsule: the t_i that r violates most                         (active)
+//   7. if r satisfies every row, the output is the (clipped) nominal command, bit for
+//      bit (pass); otherwise `sweeps` sweeps of Hildreth's dual coordinate ascent
 //      (duals in [0, max_dual]: soft constraints, an infeasible case gives the best
-//      escape the box allows) with exact projection onto the box                    (acted)
+//      escape the box allows) with exact projection onto the box               (acted, infeasible)
 //   8. non-finite output guard, velocity model update v <- the output clipped to
 //      the box
 // Heap-free, exception-free, float, fixed iteration counts; canonical arithmetic
-// (docs/arithmetic.md: + - * / sqrt only). The output is finite for any input bits.
+// (docs/arithmetic.md: + - * / sqrt, det_sin_cos). The output is finite for any input bits.
 #pragma once
 
 #include <cmath>  // std::sqrt only (IEEE: correctly rounded; vsqrt on the M7)
@@ -47,6 +53,8 @@ namespace evade {
 
 constexpr int kSafetyFilterMaxRows = ur5e::kNumCapsules;
 constexpr int kSafetyFilterMaxSweeps = 64;
+constexpr int kSafetyFilterMaxHorizons = 8;
+constexpr int kSafetyFilterMinFitWindow = 4;  // samples of the smallest quadratic fit
 
 enum SafetyFilterFlag : uint32_t {
   kSfStateReset = 1u << 0,        // step 1
@@ -59,8 +67,9 @@ enum SafetyFilterFlag : uint32_t {
   kSfActed = 1u << 7,             // step 7: the command was changed
   kSfInfeasible = 1u << 8,        // step 7: a row still violated after the solve
   kSfStop = 1u << 9,              // steps 2-3: the output is a ramp to a stop
+  kSfNominalClipped = 1u << 10,   // step 2: a nominal joint beyond max_speed was clipped
 };
-constexpr int kNumSafetyFilterFlags = 10;
+constexpr int kNumSafetyFilterFlags = 11;
 
 inline const char* safety_filter_flag_name(int bit) {
   constexpr const char* kNames[kNumSafetyFilterFlags] = {"state-reset",      "joint-invalid",
@@ -71,22 +80,26 @@ inline const char* safety_filter_flag_name(int bit) {
   return bit >= 0 && bit < kNumSafetyFilterFlags ? kNames[bit] : "unknown";
 }
 
+// Defaults = the tuned models/safety_filter.json (docs/safety_filter.md).
 struct SafetyFilterConfig {
   float dt = 0.01f;                                            // [s] cycle period
   float max_speed = static_cast<float>(ur5e::kMaxJointSpeed);  // [rad/s]
   float max_accel = static_cast<float>(ur5e::kMaxJointAccel);  // [rad/s^2] the robot's ramp
-  float activation_distance = 0.10f;      // [m] rows for capsules with h' below this
-  float margin = 0.02f;                   // [m] clearance the barrier converges to
-  float gamma = 20.0f;                    // [1/s] barrier rate
-  float lag = 0.01f;                      // [s] h is predicted this far with the current velocity
-  float prediction_time = 0.0f;           // [s] obstacle centre predicted this far ahead
-  float max_dual = 100.0f;                // soft-constraint bound on each dual variable
-  int sweeps = 20;                        // Hildreth sweeps (clamped to 1..kSafetyFilterMaxSweeps)
-  int recovery_cycles = 3;                // good cycles after a stop before filtering resumes
+  float activation_distance = 0.15f;  // [m] rows for capsules with a predicted h below this
+  float margin = 0.02f;               // [m] predicted clearance every horizon must keep
+  float lag = 0.005f;                 // [s] the command takes effect after this (ramp, half)
+  float horizon_step = 0.01f;         // [s] predictions at t_i = i * horizon_step, i = 1..horizons
+  int horizons = 2;                   // (clamped to 1..kSafetyFilterMaxHorizons)
+  float escape = 0.0f;      // share of the full escape acceleration credited from the next cycle on
+  int predictor = 1;        // obstacle prediction: 0 constant velocity, 1 constant turn rate
+  int fit_window = 8;       // predictor 1: samples of the quadratic fit (4..kVelocityWindow)
+  float max_dual = 100.0f;  // soft-constraint bound on each dual variable
+  int sweeps = 20;          // Hildreth sweeps (clamped to 1..kSafetyFilterMaxSweeps)
+  int recovery_cycles = 3;  // good cycles after a stop before filtering resumes
   float max_obstacle_coordinate = 50.0f;  // [m] |centre_i| beyond this is implausible
   float max_obstacle_radius = 1.0f;       // [m] radius in [0, this]
   float max_obstacle_speed = 10.0f;       // [m/s] the velocity estimate is limited to this
-  float nominal_speed_tolerance = 1e-4f;  // relative slack on |nominal| <= max_speed
+  float max_turn_rate = 40.0f;            // [rad/s] the fitted turn rate is limited to this
 };
 
 // Caller-owned; safety_filter_reset() before the first cycle.
@@ -124,6 +137,121 @@ inline bool finite(float x) {
 
 inline float clip(float x, float lo, float hi) {
   return x < lo ? lo : (x > hi ? hi : x);
+}
+
+// Least-squares quadratic through the newest n samples at times (i - (n - 1)) dt, i = 0 (oldest)
+// .. n - 1 (newest): x(t) = c0 + c1 u + c2 u^2 with u = t / dt. Weights computed in double at
+// compile time (the normal equations' inverse by cofactors), rounded once to float.
+struct QuadFitWeights {
+  float c0[kVelocityWindow], c1[kVelocityWindow], c2[kVelocityWindow];
+};
+
+constexpr QuadFitWeights quad_fit_weights(int n) {
+  double m[5] = {0, 0, 0, 0, 0};  // sums of u^k
+  for (int i = 0; i < n; ++i) {
+    const double u = static_cast<double>(i - (n - 1));
+    double pk = 1.0;
+    for (int k = 0; k < 5; ++k) {
+      m[k] += pk;
+      pk *= u;
+    }
+  }
+  const double a = m[0], b = m[1], c = m[2], e = m[3], f = m[4];  // [[a b c] [b c e] [c e f]]
+  const double det = a * (c * f - e * e) - b * (b * f - c * e) + c * (b * e - c * c);
+  const double inv[3][3] = {{(c * f - e * e) / det, (c * e - b * f) / det, (b * e - c * c) / det},
+                            {(c * e - b * f) / det, (a * f - c * c) / det, (b * c - a * e) / det},
+                            {(b * e - c * c) / det, (b * c - a * e) / det, (a * c - b * b) / det}};
+  QuadFitWeights w{};
+  for (int i = 0; i < n; ++i) {
+    const double u = static_cast<double>(i - (n - 1));
+    const double basis[3] = {1.0, u, u * u};
+    double r[3] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k)
+      for (int l = 0; l < 3; ++l) r[k] += inv[k][l] * basis[l];
+    w.c0[i] = static_cast<float>(r[0]);
+    w.c1[i] = static_cast<float>(r[1]);
+    w.c2[i] = static_cast<float>(r[2]);
+  }
+  return w;
+}
+
+// Index n - kSafetyFilterMinFitWindow: the weights for a window of n samples.
+constexpr QuadFitWeights kQuadFitWeights[kVelocityWindow - kSafetyFilterMinFitWindow + 1] = {
+    quad_fit_weights(4), quad_fit_weights(5), quad_fit_weights(6), quad_fit_weights(7),
+    quad_fit_weights(8)};
+static_assert(kVelocityWindow == 8, "kQuadFitWeights lists windows 4..8");
+
+// The obstacle now (step 4): with predictor 1 and fit_window samples the quadratic fit's position,
+// velocity and acceleration at the newest sample; otherwise the observed centre, the estimator's
+// slope `slope` and no acceleration.
+inline void fit_obstacle(const ObsState& obs, const float centre[3], const float slope[3],
+                         const SafetyFilterConfig& cfg, float pos[3], float vel[3], float acc[3]) {
+  const int n = cfg.fit_window < kSafetyFilterMinFitWindow
+                    ? kSafetyFilterMinFitWindow
+                    : (cfg.fit_window > kVelocityWindow ? kVelocityWindow : cfg.fit_window);
+  if (cfg.predictor != 1 || obs.history_len < n) {
+    for (int a = 0; a < 3; ++a) {
+      pos[a] = centre[a];
+      vel[a] = slope[a];
+      acc[a] = 0.0f;
+    }
+    return;
+  }
+  const QuadFitWeights& kW = kQuadFitWeights[n - kSafetyFilterMinFitWindow];
+  for (int a = 0; a < 3; ++a) {
+    float c0 = 0.0f, c1 = 0.0f, c2 = 0.0f;
+    for (int i = 0; i < n; ++i) {
+      const int idx = (obs.history_head - (n - 1) + i + kVelocityWindow) % kVelocityWindow;
+      const float x = obs.centre_history[idx][a];
+      c0 = c0 + kW.c0[i] * x;
+      c1 = c1 + kW.c1[i] * x;
+      c2 = c2 + kW.c2[i] * x;
+    }
+    pos[a] = c0;
+    vel[a] = c1 / cfg.dt;
+    acc[a] = (2.0f * c2) / (cfg.dt * cfg.dt);
+  }
+}
+
+// Predicted centres at t_i = (i + 1) horizon_step (step 4). Predictor 0: pos + vel t. Predictor 1:
+// constant speed change along the path and constant turn rate w = |a_normal| / |v| (at most
+// max_turn_rate) in the plane of v and a: the arc pos + |v| (sin(w t) e_v + (1 - cos(w t)) e_n) / w
+// + a_t t^2 / 2 e_v, sin and cos from det_sin_cos.
+inline void predict_obstacle(const float pos[3], const float vel[3], const float acc[3],
+                             const SafetyFilterConfig& cfg, int horizons, Vec3<float>* centres) {
+  const Vec3<float> p{pos[0], pos[1], pos[2]}, v{vel[0], vel[1], vel[2]};
+  const Vec3<float> a{acc[0], acc[1], acc[2]};
+  const float speed = std::sqrt(norm_squared(v));
+  Vec3<float> ev{0.0f, 0.0f, 0.0f}, en{0.0f, 0.0f, 0.0f};
+  float at = 0.0f, w = 0.0f;
+  if (speed > 1e-3f) {
+    ev = (1.0f / speed) * v;
+    at = dot(a, ev);
+    const Vec3<float> an = a - at * ev;
+    const float an_norm = std::sqrt(norm_squared(an));
+    if (an_norm > 1e-6f) en = (1.0f / an_norm) * an;
+    w = an_norm / speed;
+    if (!(w <= cfg.max_turn_rate)) w = cfg.max_turn_rate;
+  }
+  for (int i = 0; i < horizons; ++i) {
+    const float t = static_cast<float>(i + 1) * cfg.horizon_step;
+    if (cfg.predictor != 1) {
+      centres[i] = p + t * v;
+      continue;
+    }
+    if (!(speed > 1e-3f)) {
+      centres[i] = p + (0.5f * (t * t)) * a;
+      continue;
+    }
+    float along = speed * t, side = 0.0f;
+    if (w > 1e-3f) {
+      float sh, ch;
+      det_sin_cos(0.5f * (w * t), &sh, &ch);
+      along = (speed * (2.0f * (sh * ch))) / w;
+      side = (speed * (2.0f * (sh * sh))) / w;
+    }
+    centres[i] = (p + (along + 0.5f * (at * (t * t))) * ev) + side * en;
+  }
 }
 
 // Rows a_i . u >= b_i (a_i in a[i][0..6)). The QP:
@@ -208,13 +336,19 @@ inline SafetyFilterOutput safety_filter_step(const SafetyFilterConfig& cfg, Safe
       out.flags |= kSfObstacleInvalid;
   if (!(raw.obstacle_radius >= 0.0f && raw.obstacle_radius <= cfg.max_obstacle_radius))
     out.flags |= kSfObstacleInvalid;
-  const float limit = cfg.max_speed * (1.0f + cfg.nominal_speed_tolerance);
+  float nominal[kJ] = {0, 0, 0, 0, 0, 0};
   if (!in.qdot_nominal) {
     out.flags |= kSfNominalInvalid;
   } else {
-    for (int j = 0; j < kJ; ++j)
-      if (!(in.qdot_nominal[j] >= -limit && in.qdot_nominal[j] <= limit))
+    for (int j = 0; j < kJ; ++j) {
+      nominal[j] = in.qdot_nominal[j];
+      if (!finite(nominal[j])) {
         out.flags |= kSfNominalInvalid;
+      } else if (nominal[j] > cfg.max_speed || nominal[j] < -cfg.max_speed) {
+        nominal[j] = clip(nominal[j], -cfg.max_speed, cfg.max_speed);
+        out.flags |= kSfNominalClipped;
+      }
+    }
   }
 
   bool stop = false;
@@ -231,19 +365,36 @@ inline SafetyFilterOutput safety_filter_step(const SafetyFilterConfig& cfg, Safe
       out.flags |= kSfRecovering;
       stop = true;
     } else {
-      const float speed2 = (vo[0] * vo[0] + vo[1] * vo[1]) + vo[2] * vo[2];
+      // Step 4: position, velocity and acceleration of the obstacle now.
+      float pos[3], vel[3], acc[3];
+      safety_filter_detail::fit_obstacle(st->obs, raw.obstacle_centre, vo, cfg, pos, vel, acc);
+      const float speed2 = (vel[0] * vel[0] + vel[1] * vel[1]) + vel[2] * vel[2];
       const float max2 = cfg.max_obstacle_speed * cfg.max_obstacle_speed;
       if (!(speed2 <= max2)) {
         const float scale = cfg.max_obstacle_speed / std::sqrt(speed2);
-        for (int a = 0; a < 3; ++a) vo[a] = vo[a] * scale;
+        for (int a = 0; a < 3; ++a) vel[a] = vel[a] * scale;
         out.flags |= kSfObstacleSpeedCut;
       }
-      const Vec3<float> v_obs{vo[0], vo[1], vo[2]};
-      const Vec3<float> c{raw.obstacle_centre[0] + vo[0] * cfg.prediction_time,
-                          raw.obstacle_centre[1] + vo[1] * cfg.prediction_time,
-                          raw.obstacle_centre[2] + vo[2] * cfg.prediction_time};
+      const int horizons =
+          cfg.horizons < 1
+              ? 1
+              : (cfg.horizons > kSafetyFilterMaxHorizons ? kSafetyFilterMaxHorizons : cfg.horizons);
+      Vec3<float> centres[kSafetyFilterMaxHorizons];
+      safety_filter_detail::predict_obstacle(pos, vel, acc, cfg, horizons, centres);
 
-      // Step 5.
+      // Step 5 (before the rows: r selects each capsule's binding horizon).
+      float lo[kJ], hi[kJ], r[kJ];
+      for (int j = 0; j < kJ; ++j) {
+        const float v = st->velocity[j];
+        lo[j] = v - max_delta;
+        hi[j] = v + max_delta;
+        if (lo[j] < -cfg.max_speed) lo[j] = -cfg.max_speed;
+        if (hi[j] > cfg.max_speed) hi[j] = cfg.max_speed;
+        if (lo[j] > hi[j]) lo[j] = hi[j];  // only with a velocity model beyond max_speed
+        r[j] = clip(nominal[j], lo[j], hi[j]);
+      }
+
+      // Step 6.
       Frame<float> frame[ur5e::kNumLinks];
       link_frames(raw.q, frame);
       float rows[kSafetyFilterMaxRows][kJ];
@@ -255,50 +406,55 @@ inline SafetyFilterOutput safety_filter_step(const SafetyFilterConfig& cfg, Safe
         const Segment<float> seg = capsule_segment(frame, k);
         const Vec3<float> ab = seg.b - seg.a;
         const float len2 = norm_squared(ab);
-        float t = 0.0f;
-        if (len2 > 0.0f) t = clamp01(dot(c - seg.a, ab) / len2);
-        const Vec3<float> p = seg.a + t * ab;
-        const Vec3<float> d = p - c;
-        const float dist = std::sqrt(norm_squared(d));
-        const float h = (dist - static_cast<float>(cap.radius)) - raw.obstacle_radius;
-        if (h < out.min_clearance) out.min_clearance = h;
-        // Centre on the axis: no direction is better than another, push up.
-        const Vec3<float> nrm = dist > 1e-6f ? (1.0f / dist) * d : Vec3<float>{0.0f, 0.0f, 1.0f};
-        float g[kJ];
-        for (int j = 0; j < kJ; ++j) {
-          g[j] = 0.0f;
-          if (j < cap.link) g[j] = dot(nrm, cross(axis(frame[j], 2), p - frame[j].p));
+        bool have = false;
+        float worst = 0.0f;
+        for (int i = 0; i < horizons; ++i) {
+          const Vec3<float>& c = centres[i];
+          float t = 0.0f;
+          if (len2 > 0.0f) t = clamp01(dot(c - seg.a, ab) / len2);
+          const Vec3<float> p = seg.a + t * ab;
+          const Vec3<float> d = p - c;
+          const float dist = std::sqrt(norm_squared(d));
+          const float h = (dist - static_cast<float>(cap.radius)) - raw.obstacle_radius;
+          if (h < out.min_clearance) out.min_clearance = h;
+          if (!(h < cfg.activation_distance)) continue;
+          // Centre on the axis: no direction is better than another, push up.
+          const Vec3<float> nrm = dist > 1e-6f ? (1.0f / dist) * d : Vec3<float>{0.0f, 0.0f, 1.0f};
+          float g[kJ];
+          float g1 = 0.0f, gv = 0.0f, gr = 0.0f;
+          for (int j = 0; j < kJ; ++j) {
+            g[j] = 0.0f;
+            if (j < cap.link) g[j] = dot(nrm, cross(axis(frame[j], 2), p - frame[j].p));
+            g1 = g1 + (g[j] < 0.0f ? -g[j] : g[j]);
+            gv = gv + g[j] * st->velocity[j];
+            gr = gr + g[j] * r[j];
+          }
+          // h(t) = h + g.v min(t, lag) + g.u (t - lag) + escape credit >= margin
+          const float ti = static_cast<float>(i + 1) * cfg.horizon_step;
+          const float held = ti > cfg.lag ? ti - cfg.lag : 1e-4f;
+          const float moved = ti < cfg.lag ? ti : cfg.lag;
+          const float late = ti > cfg.dt ? ti - cfg.dt : 0.0f;
+          const float credit = ((0.5f * cfg.escape) * (cfg.max_accel * g1)) * (late * late);
+          const float bound = (((cfg.margin - h) - gv * moved) - credit) / held;
+          const float violation = bound - gr;
+          if (have && !(violation > worst)) continue;
+          have = true;
+          worst = violation;
+          for (int j = 0; j < kJ; ++j) rows[n][j] = g[j];
+          bounds[n] = bound;
         }
-        float gv = 0.0f;
-        for (int j = 0; j < kJ; ++j) gv = gv + g[j] * st->velocity[j];
-        const float nv = dot(nrm, v_obs);
-        const float h_lag = h + cfg.lag * (gv - nv);
-        if (!(h_lag < cfg.activation_distance)) continue;
-        for (int j = 0; j < kJ; ++j) rows[n][j] = g[j];
-        bounds[n] = nv - cfg.gamma * (h_lag - cfg.margin);
-        ++n;
+        if (have) ++n;
       }
       out.active_constraints = n;
       if (n > 0) out.flags |= kSfActive;
 
-      // Step 6.
-      float lo[kJ], hi[kJ], r[kJ];
-      for (int j = 0; j < kJ; ++j) {
-        const float v = st->velocity[j];
-        lo[j] = v - max_delta;
-        hi[j] = v + max_delta;
-        if (lo[j] < -cfg.max_speed) lo[j] = -cfg.max_speed;
-        if (hi[j] > cfg.max_speed) hi[j] = cfg.max_speed;
-        if (lo[j] > hi[j]) lo[j] = hi[j];  // only with a velocity model beyond max_speed
-        r[j] = clip(in.qdot_nominal[j], lo[j], hi[j]);
-      }
       bool violated = false;
       for (int i = 0; i < n; ++i) {
         float ar = 0.0f;
         for (int j = 0; j < kJ; ++j) ar = ar + rows[i][j] * r[j];
         violated = violated || ar < bounds[i];
       }
-      for (int j = 0; j < kJ; ++j) out.qdot[j] = in.qdot_nominal[j];
+      for (int j = 0; j < kJ; ++j) out.qdot[j] = nominal[j];
       if (violated) {  // Step 7.
         const int sweeps =
             cfg.sweeps < 1
