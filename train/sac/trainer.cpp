@@ -464,8 +464,10 @@ void Trainer::run(const std::function<bool()>& stop) {
     if (steps_ >= next_checkpoint_ || steps_ >= config_.total_steps || stopping) {
       wall_time_s_ += now_s() - session_start_;
       session_start_ = now_s();
-      write_checkpoint();
+      // Advanced before writing, so the checkpoint holds the next one: a run resumed from it
+      // must not write a checkpoint again at its first step.
       while (next_checkpoint_ <= steps_) next_checkpoint_ += config_.checkpoint_every;
+      write_checkpoint();
     }
     if (stopping) break;
   }
