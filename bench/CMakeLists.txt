@@ -7,6 +7,7 @@ add_executable(evade-bench
   bench_sac.cpp
   bench_policy.cpp
   bench_apf.cpp
+  bench_safety_filter.cpp
 )
 target_link_libraries(evade-bench PRIVATE evade::train benchmark::benchmark benchmark::benchmark_main)
 # BM_Policy*: the generated shipped policy against Eigen and naive loops on the same weights.

@@ -16,3 +16,8 @@ evade_add_test(test_sac_training
 add_test(NAME build_info_is_current
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DHEADER=${EVADE_BUILD_INFO_HEADER}
           -DCHECK=ON -P ${PROJECT_SOURCE_DIR}/cmake/write_build_info.cmake)
+# The safety filter in the evaluator: specs, parameter files, exit 2 (issue 14, item 3).
+evade_add_test(test_filter_controller
+  SOURCES test_filter_controller.cpp
+  LIBS evade::train)
+add_dependencies(test_filter_controller evade)

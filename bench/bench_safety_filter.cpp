@@ -1,0 +1,85 @@
+// BM_SafetyFilter: one safety_filter_step() (runtime/safety_filter.hpp) with the obstacle near
+// the arm and the nominal command driving into it, so every cycle builds 1-3 constraint rows and
+// runs the Hildreth solve (counters: rows, acted). Arg = case: 0 forearm (1 row), 1 wrist
+// (2-3 rows), 2 elbow and forearm. BM_SafetyFilterFar: obstacle far away (pass-through), the
+// floor of the cost (kinematics + capsule distances). Goal (issue 14): <= 2 us per cycle.
+#include <benchmark/benchmark.h>
+
+#include "evade/runtime/safety_filter.hpp"
+
+namespace {
+
+using evade::SafetyFilterConfig;
+using evade::SafetyFilterInputs;
+using evade::SafetyFilterOutput;
+using evade::SafetyFilterState;
+constexpr int kJ = evade::ur5e::kNumJoints;
+const float kHome[kJ] = {2.54f, -1.57f, 1.57f, -1.57f, -1.57f, 0.0f};
+
+struct Case {
+  SafetyFilterState state;  // after 8 cycles of an obstacle approaching at 1 m/s
+  SafetyFilterInputs in;
+  float nominal[kJ];
+};
+
+// The obstacle 3 cm off capsule `capsule`'s surface at fraction `t` along it, approaching along
+// the surface normal (-z side) at 1 m/s; the nominal command moves the arm toward it.
+Case make_case(int capsule, float t, float radius) {
+  Case c;
+  SafetyFilterConfig cfg;
+  evade::safety_filter_reset(&c.state, cfg);
+  evade::Frame<float> frame[evade::ur5e::kNumLinks];
+  evade::link_frames(kHome, frame);
+  const evade::Segment<float> seg = evade::capsule_segment(frame, capsule);
+  const evade::Vec3<float> p = seg.a + t * (seg.b - seg.a);
+  const float gap = static_cast<float>(evade::ur5e::kCapsules[capsule].radius) + radius + 0.03f;
+  for (int j = 0; j < kJ; ++j) {
+    c.in.raw.q[j] = kHome[j];
+    c.nominal[j] = (j % 2 ? -0.8f : 0.8f);
+  }
+  c.in.raw.target[0] = 0.5f, c.in.raw.target[1] = -0.3f, c.in.raw.target[2] = 0.3f;
+  c.in.raw.obstacle_radius = radius;
+  c.in.qdot_nominal = c.nominal;
+  for (int i = 0; i < 8; ++i) {
+    const float back = 0.01f * static_cast<float>(7 - i);  // 1 m/s
+    c.in.raw.obstacle_centre[0] = p.x;
+    c.in.raw.obstacle_centre[1] = p.y;
+    c.in.raw.obstacle_centre[2] = p.z - gap - back;
+    for (int j = 0; j < kJ; ++j) c.state.velocity[j] = c.nominal[j];
+    evade::safety_filter_step(cfg, &c.state, c.in);
+  }
+  for (int j = 0; j < kJ; ++j) c.state.velocity[j] = c.nominal[j];
+  return c;
+}
+
+void run(benchmark::State& bs, const Case& c) {
+  const SafetyFilterConfig cfg;  // the defaults = models/safety_filter.json
+  SafetyFilterState st = c.state;
+  long long rows = 0, acted = 0, n = 0;
+  for (auto _ : bs) {
+    st = c.state;  // the same cycle again (a struct copy, ~150 bytes)
+    const SafetyFilterOutput out = evade::safety_filter_step(cfg, &st, c.in);
+    benchmark::DoNotOptimize(out);
+    rows += out.active_constraints;
+    acted += out.acted;
+    ++n;
+  }
+  bs.counters["rows"] = n ? static_cast<double>(rows) / static_cast<double>(n) : 0.0;
+  bs.counters["acted"] = n ? static_cast<double>(acted) / static_cast<double>(n) : 0.0;
+}
+
+void BM_SafetyFilter(benchmark::State& bs) {
+  static const Case cases[3] = {make_case(4, 0.5f, 0.06f), make_case(6, 0.5f, 0.08f),
+                                make_case(3, 0.5f, 0.08f)};
+  run(bs, cases[bs.range(0)]);
+}
+BENCHMARK(BM_SafetyFilter)->Arg(0)->Arg(1)->Arg(2);
+
+void BM_SafetyFilterFar(benchmark::State& bs) {
+  Case c = make_case(4, 0.5f, 0.06f);
+  c.in.raw.obstacle_centre[0] = c.in.raw.obstacle_centre[1] = c.in.raw.obstacle_centre[2] = 5.0f;
+  run(bs, c);
+}
+BENCHMARK(BM_SafetyFilterFar);
+
+}  // namespace
