@@ -2,8 +2,8 @@
 # Shared driver of the libFuzzer scripts (scripts/fuzz_codegen.sh, scripts/fuzz_model_file.sh).
 #   scripts/fuzz/run.sh TARGET BUILD_DIR DICT [SECONDS]
 # Configures a clang build in BUILD_DIR (FUZZ_BUILD_DIR overrides), builds TARGET and evade-model,
-# seeds a corpus with small valid models, and runs TARGET for SECONDS (default 60). Crashing inputs
-# land in BUILD_DIR/fuzz/artifacts/; the corpus grows across runs.
+# seeds a corpus with small valid models and the committed corpora, and runs TARGET for SECONDS
+# (default 60). Crashing inputs land in BUILD_DIR/fuzz/artifacts/; the corpus grows across runs.
 # Exit status: 0 if no crash was found, libFuzzer's status otherwise.
 set -euo pipefail
 
@@ -39,6 +39,8 @@ seed bare --layout paper --hidden 2 --seed 5 --bare
 seed bare_norm --layout paper --hidden 2 --seed 6 --obs-norm --bare
 seed bare_3_2_norm --layout paper --hidden 3,2 --seed 7 --obs-norm --bare
 seed bare_33 --layout paper --hidden 33 --seed 8 --bare
+# And the committed corpora (tests/fuzz_corpus/, replayed by CTest): one input per refusal.
+cp "$root"/tests/fuzz_corpus/*/*.safetensors "$corpus"/
 
 "$build/bin/$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
   -max_len=16384 -dict="$dict" -artifact_prefix="$work/artifacts/" -print_final_stats=1 "$corpus"
