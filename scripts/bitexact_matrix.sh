@@ -9,8 +9,10 @@
 #     arm-linux-gnueabihf-g++ x {-O0, -O2, -O3, -Os} (+ -O3 for Cortex-A7 with FMA), qemu-arm
 # Controls (shows the check can fail): the same code with the strict-FP pragmas compiled out,
 # on targets where the compiler contracts by default, must NOT match.
-# A cross target whose compiler or qemu is missing is skipped with a message. Exit status 0 only
-# if every configuration that ran matched (and every control that ran differed).
+# A cross target whose compiler or qemu is missing is skipped and listed as SKIPPED. Exit status:
+# 1 if a configuration failed (or a control matched); else 77 (CTest's SKIP_RETURN_CODE) if a
+# target group was skipped, or 1 instead with CI=true (.ci/run: set-up installs every target);
+# else 0.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -128,4 +130,11 @@ done
 
 for s in "${skipped[@]+"${skipped[@]}"}"; do echo "SKIPPED: $s"; done
 echo "bitexact_matrix: $ran configurations ran, $failed failed, ${#skipped[@]} target groups skipped"
-((ran > 0 && failed == 0))
+((ran > 0 && failed == 0)) || exit 1
+if ((${#skipped[@]} > 0)); then
+  if [[ "${CI:-}" == true ]]; then
+    echo "bitexact_matrix: CI=true and target groups were skipped (scripts/setup.sh installs them)"
+    exit 1
+  fi
+  exit 77
+fi

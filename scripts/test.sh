@@ -4,4 +4,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 scripts/build.sh
-ctest --test-dir "${BUILD_DIR:-build}" -j "${JOBS:-2}" --output-on-failure --timeout 900
+# --no-tests=error: a build that registered no tests fails instead of passing empty.
+ctest --test-dir "${BUILD_DIR:-build}" -j "${JOBS:-2}" --output-on-failure --timeout 900 --no-tests=error

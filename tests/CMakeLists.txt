@@ -1,6 +1,7 @@
 # GoogleTest suite, run by CTest. Each area keeps its list in its own file.
 find_package(GTest REQUIRED)
 include(GoogleTest)
+include(skipped_test.cmake)  # evade_add_skipped_test()
 
 # Scratch files of the tests (testing::TempDir()) live in the build tree, not in a shared /tmp:
 # two build trees tested at the same time (a fresh clone beside a working copy, say) then never

@@ -38,7 +38,8 @@ add_test(NAME codegen_bitexact_matrix
   COMMAND ${CMAKE_SOURCE_DIR}/scripts/bitexact_matrix.sh --work ${CMAKE_CURRENT_BINARY_DIR}/bitexact
           $<TARGET_PROPERTY:evade_shipped_policy,EVADE_POLICY_DIR>:evade_shipped_policy
           $<TARGET_PROPERTY:codegen_test_rich,EVADE_POLICY_DIR>:codegen_test_rich)
-set_tests_properties(codegen_bitexact_matrix PROPERTIES TIMEOUT 1200)
+# A missing cross compiler or qemu shows as SKIPPED (exit 77); with CI=true it fails instead.
+set_tests_properties(codegen_bitexact_matrix PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 
 # cmake --install into the build tree, then a separate project finds it and generates a policy.
 add_test(NAME codegen_install_consumer

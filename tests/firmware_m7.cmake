@@ -37,6 +37,7 @@ if(EVADE_QEMU_ARM)
             -P ${CMAKE_CURRENT_LIST_DIR}/firmware_m7_qemu.cmake)
   set_tests_properties(firmware_m7_qemu PROPERTIES TIMEOUT 600)
 else()
-  message(STATUS "firmware: qemu-system-arm not found: firmware_m7_qemu not registered "
+  message(STATUS "firmware: qemu-system-arm not found: firmware_m7_qemu reports SKIPPED "
                  "(scripts/setup.sh installs qemu-system-arm)")
+  evade_add_skipped_test(firmware_m7_qemu "qemu-system-arm not found (apt-get install qemu-system-arm)")
 endif()
