@@ -65,4 +65,12 @@ target_link_libraries(evade-firmware-replay PRIVATE evade_firmware)
 target_compile_options(evade-firmware-replay PRIVATE -fno-exceptions -fno-rtti)
 evade_warnings(evade-firmware-replay)
 
+# The application image's scripted QEMU run on the host (replay/app_script.hpp).
+add_executable(evade-firmware-app-script replay/app_script_host.cpp replay/recording_config.cpp
+               ${recording})
+target_include_directories(evade-firmware-app-script PRIVATE replay ${EVADE_FIRMWARE_RECORDING_DIR})
+target_link_libraries(evade-firmware-app-script PRIVATE evade_firmware)
+target_compile_options(evade-firmware-app-script PRIVATE -fno-exceptions -fno-rtti)
+evade_warnings(evade-firmware-app-script)
+
 include(m7/ExternalM7.cmake)

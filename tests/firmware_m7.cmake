@@ -36,8 +36,16 @@ if(EVADE_QEMU_ARM)
             -DHOST_REPLAY=$<TARGET_FILE:evade-firmware-replay>
             -P ${CMAKE_CURRENT_LIST_DIR}/firmware_m7_qemu.cmake)
   set_tests_properties(firmware_m7_qemu PROPERTIES TIMEOUT 600)
+  # The application image itself (SysTick loop, board HAL) on a scripted input.
+  add_test(NAME firmware_m7_app_qemu
+    COMMAND ${CMAKE_COMMAND} -DQEMU=${EVADE_QEMU_ARM} -DELF=${m7}/evade_fw_m7_app_script.elf
+            -DHOST=$<TARGET_FILE:evade-firmware-app-script>
+            -P ${CMAKE_CURRENT_LIST_DIR}/firmware_m7_app_qemu.cmake)
+  set_tests_properties(firmware_m7_app_qemu PROPERTIES TIMEOUT 600)
 else()
   message(STATUS "firmware: qemu-system-arm not found: firmware_m7_qemu reports SKIPPED "
                  "(scripts/setup.sh installs qemu-system-arm)")
-  evade_add_skipped_test(firmware_m7_qemu "qemu-system-arm not found (apt-get install qemu-system-arm)")
+  foreach(t firmware_m7_qemu firmware_m7_app_qemu)
+    evade_add_skipped_test(${t} "qemu-system-arm not found (apt-get install qemu-system-arm)")
+  endforeach()
 endif()

@@ -2,6 +2,7 @@
 # the main build (firmware/m7/ExternalM7.cmake passes the paths below):
 #   evade_fw_m7_check.elf   golden vectors + recorded host episode, for QEMU mps2-an500
 #   evade_fw_m7_app.elf     the application (100 Hz loop on a board HAL): size and stack report
+#   evade_fw_m7_app_script.elf  the application with a scripted HAL input, for QEMU mps2-an500
 #   evade_fw_m7_heap_canary.elf (not built by default) allocates: must FAIL to link
 cmake_minimum_required(VERSION 3.25)
 project(evade_firmware_m7 C CXX ASM)
@@ -61,5 +62,8 @@ endfunction()
 
 m7_image(evade_fw_m7_check check_main.cpp ${fw}/replay/replay.cpp)
 m7_image(evade_fw_m7_app app_main.cpp)
+# The same application with scripted drivers (replay/app_script.hpp), run in QEMU by CTest.
+m7_image(evade_fw_m7_app_script app_main.cpp)
+target_compile_definitions(evade_fw_m7_app_script.elf PRIVATE EVADE_FW_APP_SCRIPT)
 m7_image(evade_fw_m7_heap_canary heap_canary.cpp)
 set_target_properties(evade_fw_m7_heap_canary.elf PROPERTIES EXCLUDE_FROM_ALL ON)

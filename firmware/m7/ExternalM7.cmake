@@ -7,7 +7,8 @@ if(NOT EVADE_ARM_GXX)
   message(STATUS "firmware: arm-none-eabi-g++ not found: skipping the Cortex-M7 images "
                  "(scripts/setup.sh installs gcc-arm-none-eabi)")
   if(EVADE_BUILD_TESTS)  # the Cortex-M7 tests show up as SKIPPED, not as absent
-    foreach(t firmware_m7_image firmware_m7_stack firmware_m7_heap_canary firmware_m7_qemu)
+    foreach(t firmware_m7_image firmware_m7_stack firmware_m7_heap_canary firmware_m7_qemu
+              firmware_m7_app_qemu)
       evade_add_skipped_test(${t} "arm-none-eabi-g++ not found (apt-get install gcc-arm-none-eabi)")
     endforeach()
   endif()

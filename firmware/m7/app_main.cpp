@@ -1,12 +1,18 @@
 // The application image: what a board runs. SysTick interrupts every 10 ms; the main loop runs
 // one controller cycle per tick through the board HAL. The HAL reads a mailbox that the sensor
 // and communication drivers fill (not part of this example) and writes the command back to it.
-// Built to report the application's flash, RAM and stack (docs/firmware.md); not run in QEMU.
+// Built to report the application's flash, RAM and stack (docs/firmware.md). Built again with
+// EVADE_FW_APP_SCRIPT, SysTick plays the drivers' part with a scripted input (app_script.hpp)
+// and the image stops after it: run in QEMU by tests/firmware_m7_app_qemu.cmake.
 #include <cstdint>
 
 #include "board.hpp"
 #include "evade/firmware/firmware.hpp"
 #include "replay.hpp"  // recording_config(): the configuration the replay was recorded with
+#ifdef EVADE_FW_APP_SCRIPT
+#include "app_script.hpp"
+#include "semihosting.hpp"
+#endif
 
 namespace {
 
@@ -56,8 +62,30 @@ void start_timers() {
 
 }  // namespace
 
+#ifdef EVADE_FW_APP_SCRIPT
+namespace {
+volatile int g_script_cycle = 0;  // read by SysTick: which scripted input comes next
+uint64_t g_script_hash = evade::firmware::kFnvOffset;
+
+// After each cycle: hash the command the HAL wrote; after the script, report and stop.
+void script_after_cycle() {
+  namespace script = evade::firmware::app_script;
+  g_script_hash = script::hash_command(g_script_hash, g_mailbox.command);
+  g_script_cycle = g_script_cycle + 1;
+  if (g_script_cycle < script::kCycles) return;
+  evade::m7::semihost_write(script::command_line(g_state.stats.cycles, g_script_hash).c_str());
+  evade::m7::semihost_write("\n");
+  evade::m7::semihost_exit(true);
+}
+}  // namespace
+#endif
+
 extern "C" void SysTick_Handler() {
   g_now_us = g_now_us + 10000u;
+#ifdef EVADE_FW_APP_SCRIPT
+  evade::firmware::app_script::inputs(g_script_cycle, g_now_us, &g_mailbox.joints, g_mailbox.target,
+                                      &g_mailbox.obstacle);
+#endif
   g_tick = true;
 }
 
@@ -70,5 +98,8 @@ int main() {
     while (!g_tick) asm volatile("wfi" ::: "memory");  // the mailbox may change
     g_tick = false;
     firmware_cycle(config, &g_state, hal);
+#ifdef EVADE_FW_APP_SCRIPT
+    script_after_cycle();
+#endif
   }
 }
