@@ -105,6 +105,87 @@ TEST(EpisodeRules, FloorCollision) {
   EXPECT_EQ(env.step_action(kZero).outcome, Outcome::kCollisionFloor);
 }
 
+// Benchmark v2, item 1: an obstacle that crosses the upper arm between two control steps, clear
+// of it at both, is a collision at the substep where it touches.
+TEST(EpisodeRulesV2, ContactBetweenControlStepsEndsTheEpisode) {
+  FkResult<double> fk;
+  forward_kinematics(spec::kStartPose, &fk);
+  const Vec3<double> p = fk.points[1];  // upper arm, mid-way
+  const Vec3<double> axis = fk.points[0] - fk.points[2];
+  const Vec3<double> x{1.0, 0.0, 0.0};
+  const Vec3<double> e2 = (1.0 / std::sqrt(norm_squared(cross(axis, x)))) * cross(axis, x);
+  const Vec3<double> e1n = cross(e2, axis);
+  const Vec3<double> e1 = (1.0 / std::sqrt(norm_squared(e1n))) * e1n;
+  // A circle of radius 0.3 through p, perpendicular to the arm: at the ends of control step 2
+  // the sphere sits at angles pi -+ 0.4 (0.119 m from p), and crosses p in between.
+  const double R = 0.3, delta = 0.4;
+  const double target[3] = {0.6, -0.4, 0.2};
+  EpisodeSpec e = hand_built(spec::kStartPose, target, kFar, 0.02);
+  const Vec3<double> centre = p + R * e1;
+  for (int a = 0; a < 3; ++a) {
+    e.motion.frame.origin[a] = a == 0 ? centre.x : a == 1 ? centre.y : centre.z;
+    e.motion.frame.e1[a] = a == 0 ? e1.x : a == 1 ? e1.y : e1.z;
+    e.motion.frame.e2[a] = a == 0 ? e2.x : a == 1 ? e2.y : e2.z;
+  }
+  e.motion.semi_axis1 = e.motion.semi_axis2 = R;
+  e.motion.angular_speed = 2.0 * delta / spec::kControlDt;
+  e.motion.phase = ur5e::kPi - 3.0 * delta;
+  ReachEnv env(model(), quiet_options());
+  env.reset(e);
+  EXPECT_EQ(env.step_action(kZero).outcome, Outcome::kRunning);
+  EXPECT_GT(env.min_clearance(), 0.01);
+  EXPECT_EQ(env.contact(), nullptr);
+  EXPECT_EQ(env.step_action(kZero).outcome, Outcome::kCollisionObstacle);
+  const ContactReport* c = env.contact();
+  ASSERT_NE(c, nullptr);
+  EXPECT_EQ(c->kind, ContactKind::kObstacle);
+  EXPECT_STREQ(ur5e::kCapsules[c->capsule].name, "upper_arm");
+  EXPECT_EQ(c->step, 2);
+  EXPECT_GE(c->substep, 1);
+  EXPECT_LT(c->substep, spec::kSubsteps);  // between the control steps
+  EXPECT_NEAR(c->time, spec::kControlDt + c->substep * spec::kPhysicsDt, 1e-12);
+  EXPECT_LE(c->depth, 0.0);
+  EXPECT_DOUBLE_EQ(env.min_clearance(), c->depth);
+  // The robot stands still: a standstill contact, hit at the obstacle's speed (R w = 24 m/s,
+  // plus the perturbation's drift).
+  EXPECT_FALSE(c->moving);
+  EXPECT_LT(c->robot_speed, spec::kMovingContactSpeed);
+  EXPECT_NEAR(c->relative_speed, R * e.motion.angular_speed, 1.0);
+  // The contact point is on the upper arm's surface, near p.
+  const Vec3<double> cp{c->point[0], c->point[1], c->point[2]};
+  EXPECT_LT(std::sqrt(norm_squared(cp - p)), 0.1);
+}
+
+// Contact reports of real episodes: the scripted servo drives into the obstacle at speed, so its
+// contacts are moving; every report is consistent with the rules (collision = moving +
+// standstill, time from step and substep, depth <= 0). The standstill case is hand-built above.
+TEST(EpisodeRulesV2, ContactReportsOfAServoingRobotAreMoving) {
+  EvalOptions o;
+  o.dataset = Dataset::k2d;
+  o.seeds = 1;
+  o.episodes = 60;
+  const EvalReport r = evaluate([] { return std::make_unique<ScriptedController>(); }, o, model());
+  int collisions = 0, moving = 0, between_steps = 0;
+  for (const EpisodeResult& e : r.episodes) {
+    EXPECT_EQ(e.has_contact, is_collision(e.outcome));
+    if (!e.has_contact) continue;
+    ++collisions;
+    moving += e.contact.moving;
+    between_steps += e.contact.substep < spec::kSubsteps;
+    EXPECT_EQ(e.contact.step, e.steps);
+    EXPECT_NEAR(e.contact.time,
+                (e.steps - 1) * spec::kControlDt + e.contact.substep * spec::kPhysicsDt, 1e-12);
+    EXPECT_LE(e.contact.depth, 0.0);
+    EXPECT_EQ(e.contact.moving, e.contact.robot_speed > spec::kMovingContactSpeed);
+  }
+  std::printf("scripted 2d: %d collisions in 60, %d moving, %d between control steps\n", collisions,
+              moving, between_steps);
+  EXPECT_GT(collisions, 30);
+  EXPECT_GT(moving, collisions * 3 / 4);
+  EXPECT_GT(between_steps, collisions / 2);  // 4 of 5 substeps lie between control steps
+  EXPECT_NEAR(r.collision.mean, r.collision_moving.mean + r.collision_standstill.mean, 1e-9);
+}
+
 TEST(EpisodeRules, BoundaryViolationIsFailure) {
   const double target[3] = {0.6, -0.4, 0.2};
   ReachEnv env(model(), quiet_options());

@@ -157,11 +157,58 @@ TEST(Geometry, StartPoseIsFreeOfSelfAndFloorContact) {
   evade::forward_kinematics(evade::spec::kStartPose, &fk);
   evade::Segment<double> seg[ur5e::kNumCapsules];
   evade::capsule_segments(fk.frame, seg);
-  EXPECT_GT(evade::self_clearance(seg), 0.05);
+  // Benchmark v2 checks every non-adjacent pair; the closest at the start is wrist 1 - wrist 3
+  // (0.0190 m measured), whose housings sit side by side.
+  int pair = -1;
+  EXPECT_GT(evade::self_clearance(seg, &pair), 0.015);
+  EXPECT_EQ(ur5e::kSelfCollisionPairs[pair][0], 5);
+  EXPECT_EQ(ur5e::kSelfCollisionPairs[pair][1], 7);
   EXPECT_GT(evade::floor_clearance(seg), 0.2);
   EXPECT_NEAR(fk.frame[6].p.x, 0.48, 0.01);
   EXPECT_NEAR(fk.frame[6].p.y, -0.17, 0.01);
   EXPECT_NEAR(fk.frame[6].p.z, 0.49, 0.01);
+}
+
+// Benchmark v2, item 2: every pair of capsules on non-adjacent links is checked, exactly once.
+TEST(Geometry, SelfCollisionPairsAreEveryNonAdjacentLinkPair) {
+  int expected = 0;
+  for (int i = 0; i < ur5e::kNumCapsules; ++i)
+    for (int j = i + 1; j < ur5e::kNumCapsules; ++j) {
+      const int gap = ur5e::kCapsules[j].link - ur5e::kCapsules[i].link;
+      if (gap < 2) continue;  // same link, or joined by one joint
+      ++expected;
+      int found = 0;
+      for (const auto& p : ur5e::kSelfCollisionPairs) found += p[0] == i && p[1] == j;
+      EXPECT_EQ(found, 1) << ur5e::kCapsules[i].name << " - " << ur5e::kCapsules[j].name;
+    }
+  EXPECT_EQ(ur5e::kNumSelfCollisionPairs, expected);
+  EXPECT_EQ(expected, 19);
+}
+
+// The pairs that the geometry keeps apart at any angles (the wrist housings, base - upper arm):
+// no contact is flagged on 100k random poses, so v2's extra pairs add no false collision.
+TEST(Geometry, PairsThatCannotMeetStayApartAtRandomAngles) {
+  const int kApart[][2] = {{0, 2}, {3, 6}, {3, 7}, {4, 6}, {5, 7}};
+  double closest = 1e9;
+  uint64_t state = 12345;
+  for (int n = 0; n < 100000; ++n) {
+    double q[ur5e::kNumJoints];
+    for (double& v : q) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      v = (static_cast<double>(state >> 11) / 9007199254740992.0 * 2.0 - 1.0) * ur5e::kPi;
+    }
+    evade::Frame<double> frame[ur5e::kNumLinks];
+    evade::link_frames(q, frame);
+    evade::Segment<double> seg[ur5e::kNumCapsules];
+    evade::capsule_segments(frame, seg);
+    for (const auto& p : kApart) {
+      const double d =
+          evade::segment_segment_distance(seg[p[0]].a, seg[p[0]].b, seg[p[1]].a, seg[p[1]].b) -
+          ur5e::kCapsules[p[0]].radius - ur5e::kCapsules[p[1]].radius;
+      closest = std::fmin(closest, d);
+    }
+  }
+  EXPECT_GT(closest, 0.01);  // measured 0.0147 m (wrist 1 - wrist 3)
 }
 
 }  // namespace

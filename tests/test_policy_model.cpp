@@ -340,7 +340,9 @@ TEST(PolicyModel, RefusesUnknownVersionsAndSettings) {
   expect_refused([](SafetensorsFile& f) { f.metadata[key::kActivation] = "tanh"; },
                  {"metadata 'activation'", "'tanh'"});
   expect_refused([](SafetensorsFile& f) { f.metadata[key::kBenchmarkVersion] = "99"; },
-                 {"metadata 'benchmark_version'", "version 99"});
+                 {"metadata 'benchmark_version'", "version 99", "runs models of versions 1 to 2"});
+  expect_refused([](SafetensorsFile& f) { f.metadata[key::kBenchmarkVersion] = "0"; },
+                 {"metadata 'benchmark_version'", "version 0"});
   expect_refused([](SafetensorsFile& f) { f.metadata[key::kActionScale] = "1.5"; },
                  {"metadata 'action_scale'", "is 1.5"});
   expect_refused([](SafetensorsFile& f) { f.metadata[key::kActionScale] = "nan"; },
@@ -354,6 +356,22 @@ TEST(PolicyModel, RefusesUnknownVersionsAndSettings) {
   for (const char* required : {key::kObsLayout, key::kObsClip, key::kContentHash, key::kGitCommit})
     expect_refused([&](SafetensorsFile& f) { f.metadata.erase(required); },
                    {"metadata '" + std::string(required) + "'", "missing"});
+}
+
+// Benchmark version 2 changed only the episode rules: a model trained under version 1 (the
+// shipped policy is one) loads and keeps its version, so reports can say what it was trained on.
+TEST(PolicyModel, ReadsModelsOfEveryCompatibleBenchmarkVersion) {
+  const PolicyModel model = small_model(true);
+  for (int version = evade::spec::kOldestModelBenchmarkVersion;
+       version <= evade::spec::kBenchmarkVersion; ++version) {
+    SafetensorsFile file = evade::policy_to_safetensors(model);
+    file.metadata[key::kBenchmarkVersion] = std::to_string(version);
+    const PolicyModel loaded = evade::policy_from_safetensors(file, "v.safetensors");
+    EXPECT_EQ(loaded.benchmark_version, version);
+  }
+  const PolicyModel shipped =
+      evade::read_policy_model(std::string(EVADE_SOURCE_DIR) + "/models/policy.safetensors");
+  EXPECT_EQ(shipped.benchmark_version, 1);
 }
 
 TEST(PolicyModel, RefusesNegativeVariance) {

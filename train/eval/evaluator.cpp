@@ -1,5 +1,6 @@
 #include "eval/evaluator.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -42,10 +43,17 @@ EvalReport evaluate(const ControllerFactory& factory, const EvalOptions& options
   // One environment and one controller per worker, reused across that worker's episodes.
   std::vector<std::unique_ptr<ReachEnv>> envs(pool.size());
   std::vector<std::unique_ptr<Controller>> controllers(pool.size());
+  std::vector<std::unique_ptr<FaultInjector>> faults(pool.size());
+  std::vector<char> faults_inside(pool.size(), 0);  // the controller applies command faults
   for (int w = 0; w < pool.size(); ++w) {
     envs[w] = std::make_unique<ReachEnv>(model, options.env);
     controllers[w] = factory();
+    if (!options.faults.empty()) {
+      faults[w] = std::make_unique<FaultInjector>(options.faults);
+      faults_inside[w] = controllers[w]->attach_faults(faults[w].get());
+    }
   }
+  std::vector<std::array<long long, kNumFaultKinds>> fault_cycles(total);
   const auto t0 = std::chrono::steady_clock::now();
   pool.parallel_for(total, [&](int item, int worker) {
     const uint64_t seed = options.seed_base + static_cast<uint64_t>(item / options.episodes);
@@ -56,11 +64,22 @@ EvalReport evaluate(const ControllerFactory& factory, const EvalOptions& options
     Controller& controller = *controllers[worker];
     env.reset(episode);
     controller.reset();
+    FaultInjector* fault = faults[worker].get();
+    if (fault) fault->reset(episode);
     double qdot[ur5e::kNumJoints];
     while (env.outcome() == Outcome::kRunning) {
-      controller.step(env.inputs(), qdot);
+      if (!fault) {
+        controller.step(env.inputs(), qdot);
+      } else {
+        RawInputs in = env.inputs();
+        fault->begin_cycle(&in);
+        controller.step(in, qdot);
+        if (!faults_inside[worker]) fault->corrupt_command(qdot);
+      }
       env.step_velocity(qdot);
     }
+    for (int k = 0; k < kNumFaultKinds; ++k)
+      fault_cycles[item][k] = fault ? fault->active_cycles()[k] : 0;
     EpisodeResult& r = report.episodes[item];
     r.seed = seed;
     r.index = index;
@@ -69,25 +88,33 @@ EvalReport evaluate(const ControllerFactory& factory, const EvalOptions& options
     r.steps = env.steps();
     r.min_clearance = env.min_clearance();
     r.episode_return = env.episode_return();
+    r.has_contact = env.contact() != nullptr;
+    r.contact = r.has_contact ? *env.contact() : ContactReport{};
     if (options.env.record) r.trajectory = env.trajectory();
   });
   report.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   long total_steps = 0;
-  std::vector<double> success, collision, failure, length;
+  std::vector<double> success, collision, failure, length, moving, standstill;
   for (int s = 0; s < options.seeds; ++s) {
-    SeedRates rates{options.seed_base + static_cast<uint64_t>(s), 0, 0, 0, 0};
+    SeedRates rates{options.seed_base + static_cast<uint64_t>(s), 0, 0, 0, 0, 0, 0};
     for (int e = 0; e < options.episodes; ++e) {
       const EpisodeResult& r = report.episodes[s * options.episodes + e];
       rates.success += r.outcome == Outcome::kSuccess;
       rates.collision += is_collision(r.outcome);
+      rates.collision_moving += is_collision(r.outcome) && r.contact.moving;
+      rates.collision_standstill += is_collision(r.outcome) && !r.contact.moving;
       rates.failure += is_failure(r.outcome);
       rates.episode_length += r.steps;
       total_steps += r.steps;
+      for (int k = 0; k < kNumFaultKinds; ++k)
+        report.fault_cycles[k] += fault_cycles[s * options.episodes + e][k];
     }
     const double n = options.episodes;
     rates.success *= 100.0 / n;
     rates.collision *= 100.0 / n;
+    rates.collision_moving *= 100.0 / n;
+    rates.collision_standstill *= 100.0 / n;
     rates.failure *= 100.0 / n;
     rates.episode_length /= n;
     report.seeds.push_back(rates);
@@ -95,12 +122,17 @@ EvalReport evaluate(const ControllerFactory& factory, const EvalOptions& options
     collision.push_back(rates.collision);
     failure.push_back(rates.failure);
     length.push_back(rates.episode_length);
+    moving.push_back(rates.collision_moving);
+    standstill.push_back(rates.collision_standstill);
   }
   report.success = mean_std(success);
   report.collision = mean_std(collision);
   report.failure = mean_std(failure);
   report.episode_length = mean_std(length);
+  report.collision_moving = mean_std(moving);
+  report.collision_standstill = mean_std(standstill);
   report.env_steps_per_s = report.wall_time_s > 0 ? total_steps / report.wall_time_s : 0.0;
+  report.total_cycles = total_steps;
   return report;
 }
 
@@ -108,17 +140,17 @@ std::string format_table(const EvalReport& report, const std::string& title) {
   char buf[1024];
   const EvalOptions& o = report.options;
   std::snprintf(buf, sizeof buf,
-                "%s — dataset %s, %d seeds x %d episodes (seeds %llu..%llu)\n"
+                "%s — dataset %s, benchmark v%d, %d seeds x %d episodes (seeds %llu..%llu)\n"
                 "  Success Rate (%%)    %6.2f ± %5.2f\n"
-                "  Collision Rate (%%)  %6.2f ± %5.2f\n"
+                "  Collision Rate (%%)  %6.2f ± %5.2f  (moving %.2f, standstill %.2f)\n"
                 "  Failure Rate (%%)    %6.2f ± %5.2f\n"
                 "  Episode length      %7.1f ± %5.1f steps\n",
-                title.c_str(), dataset_name(o.dataset), o.seeds, o.episodes,
-                static_cast<unsigned long long>(o.seed_base),
+                title.c_str(), dataset_name(o.dataset), spec::kBenchmarkVersion, o.seeds,
+                o.episodes, static_cast<unsigned long long>(o.seed_base),
                 static_cast<unsigned long long>(o.seed_base + o.seeds - 1), report.success.mean,
                 report.success.std, report.collision.mean, report.collision.std,
-                report.failure.mean, report.failure.std, report.episode_length.mean,
-                report.episode_length.std);
+                report.collision_moving.mean, report.collision_standstill.mean, report.failure.mean,
+                report.failure.std, report.episode_length.mean, report.episode_length.std);
   return buf;
 }
 

@@ -11,6 +11,7 @@
 
 #include "controllers/controller.hpp"
 #include "evade/runtime/benchmark_spec.hpp"
+#include "eval/fault_injection.hpp"
 #include "sim/reach_env.hpp"
 
 namespace evade {
@@ -22,6 +23,8 @@ struct EvalOptions {
   uint64_t seed_base = spec::kEvalSeedBase;
   int threads = 2;
   EnvOptions env;  // env.record keeps every episode's trajectory
+  // Injected faults (evade eval --faults; eval/fault_injection.hpp); empty: none.
+  std::vector<FaultSpec> faults;
 };
 
 struct EpisodeResult {
@@ -32,13 +35,17 @@ struct EpisodeResult {
   int steps;
   double min_clearance;
   double episode_return;
+  bool has_contact;                    // a collision, with its report in `contact`
+  ContactReport contact;               // benchmark v2, item 3
   std::vector<StepRecord> trajectory;  // empty unless recording
 };
 
 struct SeedRates {
   uint64_t seed;
   double success, collision, failure;  // percent
-  double episode_length;               // mean steps
+  // collision = collision_moving + collision_standstill (benchmark v2, item 3), percent
+  double collision_moving, collision_standstill;
+  double episode_length;  // mean steps
 };
 
 struct MeanStd {
@@ -51,8 +58,12 @@ struct EvalReport {
   std::vector<EpisodeResult> episodes;  // seed-major, then episode index
   std::vector<SeedRates> seeds;
   MeanStd success, collision, failure, episode_length;
+  MeanStd collision_moving, collision_standstill;
   double wall_time_s = 0.0;
   double env_steps_per_s = 0.0;
+  // With faults: cycles in which each kind was active, over all episodes.
+  long long fault_cycles[kNumFaultKinds] = {};
+  long long total_cycles = 0;
 };
 
 // Throws std::invalid_argument for seeds < 1, episodes < 1 or threads < 1.

@@ -61,6 +61,42 @@ const char* outcome_name(Outcome outcome) {
   return "unknown";
 }
 
+const char* contact_kind_name(ContactKind kind) {
+  switch (kind) {
+    case ContactKind::kObstacle:
+      return "obstacle";
+    case ContactKind::kSelf:
+      return "self";
+    case ContactKind::kFloor:
+      return "floor";
+  }
+  return "unknown";
+}
+
+namespace {
+
+Vec3<double> vec(const double v[3]) {
+  return {v[0], v[1], v[2]};
+}
+
+Vec3<double> unit_or_zero(const Vec3<double>& v) {
+  const double n = std::sqrt(norm_squared(v));
+  return n > 0.0 ? (1.0 / n) * v : Vec3<double>{0.0, 0.0, 0.0};
+}
+
+// Velocity of the world point p on capsule k's link for joint velocities qdot.
+Vec3<double> link_point_velocity(const FkResult<double>& fk, int capsule, const Vec3<double>& p,
+                                 const double qdot[ur5e::kNumJoints]) {
+  double J[3][ur5e::kNumJoints];
+  point_jacobian(fk.frame, ur5e::kCapsules[capsule].link, p, J);
+  double v[3] = {0.0, 0.0, 0.0};
+  for (int a = 0; a < 3; ++a)
+    for (int j = 0; j < ur5e::kNumJoints; ++j) v[a] += J[a][j] * qdot[j];
+  return vec(v);
+}
+
+}  // namespace
+
 ReachEnv::ReachEnv(std::shared_ptr<const SimModel> model, EnvOptions options)
     : options_(options), sim_(std::move(model)), perturbation_(Rng(0)) {}
 
@@ -75,10 +111,14 @@ void ReachEnv::reset(const EpisodeSpec& episode) {
   steps_ = 0;
   outcome_ = Outcome::kRunning;
   return_ = 0.0;
+  has_contact_ = false;
   trajectory_.clear();
-  update_obstacle();
+  place_obstacle(0, 0, perturbation_.offset(), perturbation_.offset());
+  FkResult<double> fk;
+  true_fk(&fk);
   double clearance = 0.0;
-  check_rules(&clearance);
+  check_contacts(fk, &clearance);
+  has_contact_ = false;  // the sampler starts the obstacle clear; nothing is judged at t = 0
   min_clearance_ = clearance;
   if (options_.record) {
     trajectory_.push_back({0,
@@ -90,12 +130,26 @@ void ReachEnv::reset(const EpisodeSpec& episode) {
   observe();
 }
 
-void ReachEnv::update_obstacle() {
+void ReachEnv::place_obstacle(int step, int substep, const double off0[3], const double off1[3]) {
   if (!options_.obstacle) {
-    for (int a = 0; a < 3; ++a) obstacle_[a] = kParkedObstacle[a];
+    for (int a = 0; a < 3; ++a) {
+      obstacle_[a] = kParkedObstacle[a];
+      obstacle_velocity_[a] = 0.0;
+    }
   } else {
-    episode_.motion.nominal_position(steps_ * spec::kControlDt, obstacle_);
-    for (int a = 0; a < 3; ++a) obstacle_[a] += perturbation_.offset()[a];
+    // The last substep is the next control step itself, computed as version 1 did (same bits).
+    const bool at_step = substep == spec::kSubsteps;
+    const int s = at_step ? 0 : substep;
+    const double t =
+        at_step ? (step + 1) * spec::kControlDt : step * spec::kControlDt + s * spec::kPhysicsDt;
+    const double w = static_cast<double>(s) / spec::kSubsteps;
+    double v[3];
+    episode_.motion.nominal_position(t, obstacle_);
+    episode_.motion.nominal_velocity(t, v);
+    for (int a = 0; a < 3; ++a) {
+      obstacle_[a] += at_step ? off1[a] : off0[a] + w * (off1[a] - off0[a]);
+      obstacle_velocity_[a] = v[a] + (off1[a] - off0[a]) / spec::kControlDt;
+    }
   }
   sim_.set_obstacle(obstacle_, episode_.obstacle_radius);
 }
@@ -116,23 +170,81 @@ void ReachEnv::observe() {
   inputs_.obstacle_radius = static_cast<float>(episode_.obstacle_radius);
 }
 
-Outcome ReachEnv::check_rules(double* clearance) {
+void ReachEnv::true_fk(FkResult<double>* fk) {
   double q[ur5e::kNumJoints];
   sim_.joint_positions(q);
-  FkResult<double> fk;
-  forward_kinematics(q, &fk);
-  const Vec3<double> ee = fk.frame[ur5e::kNumJoints].p;
+  forward_kinematics(q, fk);
+  const Vec3<double> ee = fk->frame[ur5e::kNumJoints].p;
   ee_[0] = ee.x;
   ee_[1] = ee.y;
   ee_[2] = ee.z;
+}
+
+Outcome ReachEnv::check_contacts(const FkResult<double>& fk, double* clearance) {
   Segment<double> seg[ur5e::kNumCapsules];
   capsule_segments(fk.frame, seg);
-  const Vec3<double> centre{obstacle_[0], obstacle_[1], obstacle_[2]};
-  *clearance = options_.obstacle ? obstacle_clearance(seg, centre, episode_.obstacle_radius) : 1e9;
-  if (*clearance <= 0.0) return Outcome::kCollisionObstacle;
-  if (self_clearance(seg) <= 0.0) return Outcome::kCollisionSelf;
-  if (floor_clearance(seg) <= 0.0) return Outcome::kCollisionFloor;
-  const Vec3<double> target{episode_.target[0], episode_.target[1], episode_.target[2]};
+  const Vec3<double> centre = vec(obstacle_);
+  int capsule = 0;
+  *clearance =
+      options_.obstacle ? obstacle_clearance(seg, centre, episode_.obstacle_radius, &capsule) : 1e9;
+  Outcome outcome = Outcome::kRunning;
+  ContactReport& c = contact_;
+  c = {};
+  c.other_capsule = -1;
+  double qdot[ur5e::kNumJoints];
+  sim_.joint_velocities(qdot);
+  if (*clearance <= 0.0) {
+    outcome = Outcome::kCollisionObstacle;
+    c.kind = ContactKind::kObstacle;
+    c.capsule = capsule;
+    c.depth = *clearance;
+    const Vec3<double> cp = point_segment_closest(centre, seg[capsule].a, seg[capsule].b);
+    const Vec3<double> p = cp + ur5e::kCapsules[capsule].radius * unit_or_zero(centre - cp);
+    const Vec3<double> v = link_point_velocity(fk, capsule, p, qdot);
+    c.robot_speed = std::sqrt(norm_squared(v));
+    c.relative_speed = std::sqrt(norm_squared(vec(obstacle_velocity_) - v));
+    c.point[0] = p.x, c.point[1] = p.y, c.point[2] = p.z;
+  } else {
+    int pair = 0;
+    const double self = self_clearance(seg, &pair);
+    int low = 0;
+    const double floor = self <= 0.0 ? 1e9 : floor_clearance(seg, &low);
+    if (self <= 0.0) {
+      outcome = Outcome::kCollisionSelf;
+      const int i = ur5e::kSelfCollisionPairs[pair][0], j = ur5e::kSelfCollisionPairs[pair][1];
+      Vec3<double> ci, cj;
+      segment_segment_closest(seg[i].a, seg[i].b, seg[j].a, seg[j].b, &ci, &cj);
+      const Vec3<double> p = ci + ur5e::kCapsules[i].radius * unit_or_zero(cj - ci);
+      const Vec3<double> vi = link_point_velocity(fk, i, p, qdot);
+      const Vec3<double> vj = link_point_velocity(fk, j, p, qdot);
+      c.kind = ContactKind::kSelf;
+      c.capsule = i;
+      c.other_capsule = j;
+      c.depth = self;
+      c.robot_speed = std::max(std::sqrt(norm_squared(vi)), std::sqrt(norm_squared(vj)));
+      c.relative_speed = std::sqrt(norm_squared(vi - vj));
+      c.point[0] = p.x, c.point[1] = p.y, c.point[2] = p.z;
+    } else if (floor <= 0.0) {
+      outcome = Outcome::kCollisionFloor;
+      const Segment<double>& sl = seg[low];
+      const Vec3<double> end = sl.a.z < sl.b.z ? sl.a : sl.b;
+      const Vec3<double> p{end.x, end.y, end.z - ur5e::kCapsules[low].radius};
+      const Vec3<double> v = link_point_velocity(fk, low, p, qdot);
+      c.kind = ContactKind::kFloor;
+      c.capsule = low;
+      c.depth = floor;
+      c.robot_speed = c.relative_speed = std::sqrt(norm_squared(v));
+      c.point[0] = p.x, c.point[1] = p.y, c.point[2] = p.z;
+    }
+  }
+  has_contact_ = outcome != Outcome::kRunning;
+  c.moving = c.robot_speed > spec::kMovingContactSpeed;
+  return outcome;
+}
+
+Outcome ReachEnv::check_goal_and_boundary(const FkResult<double>& fk) const {
+  const Vec3<double> ee = fk.frame[ur5e::kNumJoints].p;
+  const Vec3<double> target = vec(episode_.target);
   if (norm_squared(ee - target) <= spec::kSuccessDistance * spec::kSuccessDistance)
     return Outcome::kSuccess;
   for (const Vec3<double>& p : fk.points) {
@@ -156,14 +268,30 @@ StepResult ReachEnv::step_action(const double action[ur5e::kNumJoints]) {
   const double a_std = options_.action_noise ? spec::kActionNoise : 0.0;
   for (int j = 0; j < ur5e::kNumJoints; ++j)
     qdot[j] = (action[j] + a_std * action_rng_.normal()) * spec::kActionScale;
-  sim_.step_control(qdot);
-  ++steps_;
+  double off0[3];
+  for (int a = 0; a < 3; ++a) off0[a] = perturbation_.offset()[a];
   perturbation_.step();
-  update_obstacle();
+  const double* off1 = perturbation_.offset();
 
+  // Benchmark v2, item 1: the contact rules after every physics substep.
+  Outcome outcome = Outcome::kRunning;
   double clearance = 0.0;
-  Outcome outcome = check_rules(&clearance);
-  if (clearance < min_clearance_) min_clearance_ = clearance;
+  FkResult<double> fk;
+  for (int s = 1; s <= spec::kSubsteps; ++s) {
+    sim_.step_physics(qdot);
+    place_obstacle(steps_, s, off0, off1);
+    true_fk(&fk);
+    outcome = check_contacts(fk, &clearance);
+    if (clearance < min_clearance_) min_clearance_ = clearance;
+    if (outcome != Outcome::kRunning) {
+      contact_.step = steps_ + 1;
+      contact_.substep = s;
+      contact_.time = steps_ * spec::kControlDt + s * spec::kPhysicsDt;
+      break;
+    }
+  }
+  ++steps_;
+  if (outcome == Outcome::kRunning) outcome = check_goal_and_boundary(fk);
   if (outcome == Outcome::kRunning && steps_ >= spec::kMaxSteps) outcome = Outcome::kTimeout;
 
   const double d = std::sqrt((ee_[0] - episode_.target[0]) * (ee_[0] - episode_.target[0]) +
@@ -214,6 +342,7 @@ void ReachEnv::load(BinaryReader* r) {
   outcome_ = r->get<Outcome>();
   return_ = r->get<double>();
   min_clearance_ = r->get<double>();
+  has_contact_ = false;  // a checkpoint is taken between episodes' steps, never after a contact
   trajectory_.clear();
   sim_.load(r);
 }

@@ -1,15 +1,20 @@
-// ReachEnv: one benchmark episode in MuJoCo (shared/benchmark.md, "Episode", "Reward").
+// ReachEnv: one benchmark episode in MuJoCo (shared/benchmark.md version 2, "Episode", "Reward").
 //
-// Per 100 Hz step: the action (+ N(0, 0.02) action noise) is scaled to a joint velocity target,
-// the robot is simulated for 5 physics steps through the speedj-like limiter, the obstacle moves
-// along its perturbed path, and the episode rules are checked on the true state in this order:
-// collision (obstacle, self, floor), success, boundary, timeout. The controller then sees the
-// next noisy observation (joint angles + N(0, 0.002), obstacle centre + N(0, 0.005)).
+// Per 100 Hz step: the action (+ N(0, 0.02) action noise) is scaled to a joint velocity target
+// and the robot is simulated for 5 physics steps through the speedj-like limiter. After every
+// physics step the obstacle is moved to its perturbed path at that instant (nominal path at the
+// substep's time + the perturbation offset interpolated linearly between its control-step
+// values) and the contact rules are checked on the true state: obstacle, self, floor (v2,
+// item 1); the first contact ends the episode with a ContactReport (v2, item 3). After the last
+// substep: success, boundary, timeout. The controller then sees the next noisy observation
+// (joint angles + N(0, 0.002), obstacle centre + N(0, 0.005)).
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
+#include "evade/runtime/kinematics.hpp"
 #include "evade/runtime/observation.hpp"
 #include "sim/rng.hpp"
 #include "sim/sim_state.hpp"
@@ -36,6 +41,27 @@ inline bool is_collision(Outcome o) {
 inline bool is_failure(Outcome o) {
   return o == Outcome::kBoundary || o == Outcome::kTimeout;
 }
+
+// Benchmark v2, item 3: what a collision touched, when, and how fast.
+enum class ContactKind : uint8_t { kObstacle, kSelf, kFloor };
+const char* contact_kind_name(ContactKind kind);  // "obstacle", "self", "floor"
+
+struct ContactReport {
+  ContactKind kind;
+  int capsule;        // robot geometry touched (index into ur5e::kCapsules)
+  int other_capsule;  // self-collision: the other capsule; -1 otherwise
+  int step;           // control step it happened in (1-based: the episode's step count)
+  int substep;        // physics substep within that step, 1 .. spec::kSubsteps
+  double time;        // [s] since the episode start
+  double depth;       // clearance at that substep [m] (<= 0)
+  double point[3];    // contact point on the robot's surface, world frame
+  // [m/s] the robot's speed at the contact point (self: the faster of the two links there).
+  double robot_speed;
+  // [m/s] |v_obstacle - v_robot| at the contact point (self: between the two links; floor: the
+  // robot's speed).
+  double relative_speed;
+  bool moving;  // robot_speed > spec::kMovingContactSpeed, otherwise "standstill"
+};
 
 // Paper eq. 3: alpha (1 - d)^(2n+1) every step; + beta (T - t) + gamma on success;
 // - delta (T - t) on collision; - epsilon (T - t) on boundary violation. Training configuration.
@@ -94,8 +120,11 @@ class ReachEnv {
   int steps() const { return steps_; }
   Outcome outcome() const { return outcome_; }
   double episode_return() const { return return_; }
-  // Smallest obstacle clearance of the true robot so far [m] (negative after a collision).
+  // Smallest obstacle clearance of the true robot so far, over every physics substep [m]
+  // (negative after a collision).
   double min_clearance() const { return min_clearance_; }
+  // The collision's report, or nullptr while the episode has none.
+  const ContactReport* contact() const { return has_contact_ ? &contact_ : nullptr; }
   const double* obstacle_position() const { return obstacle_; }
   const double* ee_position() const { return ee_; }
   const std::vector<StepRecord>& trajectory() const { return trajectory_; }
@@ -106,9 +135,15 @@ class ReachEnv {
   void load(BinaryReader* r);
 
  private:
-  void update_obstacle();
+  // True obstacle centre at physics substep `substep` (0 .. kSubsteps) of control step `step`,
+  // the perturbation offset interpolated between off0 (start of the step) and off1 (end).
+  void place_obstacle(int step, int substep, const double off0[3], const double off1[3]);
   void observe();
-  Outcome check_rules(double* clearance);
+  // Contact rules on the true state; on a collision fills contact_ (time stamps by the caller).
+  Outcome check_contacts(const FkResult<double>& fk, double* clearance);
+  // Success and boundary rules (control steps only).
+  Outcome check_goal_and_boundary(const FkResult<double>& fk) const;
+  void true_fk(FkResult<double>* fk);  // and ee_
 
   EnvOptions options_;
   SimState sim_;
@@ -122,6 +157,10 @@ class ReachEnv {
   Outcome outcome_ = Outcome::kRunning;
   double return_ = 0.0;
   double min_clearance_ = 0.0;
+  // Obstacle velocity over the current step [m/s] (nominal + interpolated offset's slope).
+  double obstacle_velocity_[3] = {};
+  bool has_contact_ = false;
+  ContactReport contact_ = {};
   std::vector<StepRecord> trajectory_;
 };
 

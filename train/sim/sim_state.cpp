@@ -1,6 +1,7 @@
 #include "sim/sim_state.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "evade/runtime/benchmark_spec.hpp"
 
@@ -38,22 +39,27 @@ void SimState::set_target(const double pos[3]) {
 }
 
 void SimState::step_control(const double qdot_target[ur5e::kNumJoints]) {
+  for (int s = 0; s < spec::kSubsteps; ++s) step_physics(qdot_target);
+}
+
+void SimState::step_physics(const double qdot_target[ur5e::kNumJoints]) {
   const mjModel* m = model();
   mjData* d = data_.get();
   const double max_delta = spec::kMaxJointAccel * spec::kPhysicsDt;
-  for (int s = 0; s < spec::kSubsteps; ++s) {
-    for (int j = 0; j < ur5e::kNumJoints; ++j) {
-      const double target = std::clamp(qdot_target[j], -spec::kMaxJointSpeed, spec::kMaxJointSpeed);
-      cmd_[j] += std::clamp(target - cmd_[j], -max_delta, max_delta);
-      d->ctrl[j] = cmd_[j];
-    }
-    mj_step1(m, d);  // positions, velocities, bias forces of the current state
-    for (int j = 0; j < ur5e::kNumJoints; ++j) {
-      const int dof = model_->joint_dof(j);
-      d->qfrc_applied[dof] = d->qfrc_bias[dof];
-    }
-    mj_step2(m, d);
+  for (int j = 0; j < ur5e::kNumJoints; ++j) {
+    // A non-finite target is ignored (the command held), as a velocity interface that refuses
+    // a bad value would; only injected faults (evade eval --faults) send one.
+    const double wanted = std::isfinite(qdot_target[j]) ? qdot_target[j] : cmd_[j];
+    const double target = std::clamp(wanted, -spec::kMaxJointSpeed, spec::kMaxJointSpeed);
+    cmd_[j] += std::clamp(target - cmd_[j], -max_delta, max_delta);
+    d->ctrl[j] = cmd_[j];
   }
+  mj_step1(m, d);  // positions, velocities, bias forces of the current state
+  for (int j = 0; j < ur5e::kNumJoints; ++j) {
+    const int dof = model_->joint_dof(j);
+    d->qfrc_applied[dof] = d->qfrc_bias[dof];
+  }
+  mj_step2(m, d);
 }
 
 void SimState::joint_positions(double q[ur5e::kNumJoints]) const {

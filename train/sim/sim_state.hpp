@@ -20,8 +20,13 @@ class SimState {
 
   // Joint positions q, zero velocity, zero command; obstacle parked far away.
   void reset(const double q[ur5e::kNumJoints]);
-  // One control period with the given joint velocity target [rad/s] (clamped to +-pi).
+  // One control period with the given joint velocity target [rad/s] (clamped to +-pi; a
+  // non-finite value holds that joint's command): the
+  // kSubsteps physics steps of step_physics().
   void step_control(const double qdot_target[ur5e::kNumJoints]);
+  // One physics step (kPhysicsDt) toward the target: the command ramps, then MuJoCo steps.
+  // The environment checks contacts after each (benchmark v2, item 1).
+  void step_physics(const double qdot_target[ur5e::kNumJoints]);
   void set_obstacle(const double pos[3], double radius);
   void set_target(const double pos[3]);
 

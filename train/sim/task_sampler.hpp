@@ -27,6 +27,7 @@ enum class NoiseStream : uint64_t {
   kObstacleObservation = 1,  // observed obstacle centre
   kJointObservation = 2,     // observed joint angles
   kAction = 3,               // executed action
+  kFaults = 4,               // injected faults (evade eval --faults), never in the benchmark
 };
 
 struct EpisodeSpec {

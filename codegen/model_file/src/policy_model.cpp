@@ -312,10 +312,15 @@ class PolicyReader {
     model->activation = "relu";
 
     model->benchmark_version = read_int_key(policy_key::kBenchmarkVersion, spec::kBenchmarkVersion);
-    if (model->benchmark_version != spec::kBenchmarkVersion)
+    // Older benchmark versions share the action, reward and observation layouts (version 2
+    // changed only the episode rules), so their models run unchanged.
+    if (model->benchmark_version < spec::kOldestModelBenchmarkVersion ||
+        model->benchmark_version > spec::kBenchmarkVersion)
       fail(metadata_field(policy_key::kBenchmarkVersion),
            "the model was trained for benchmark version " +
                std::to_string(model->benchmark_version) + ", this build implements version " +
+               std::to_string(spec::kBenchmarkVersion) + " and runs models of versions " +
+               std::to_string(spec::kOldestModelBenchmarkVersion) + " to " +
                std::to_string(spec::kBenchmarkVersion));
 
     model->obs_norm_eps = read_double_key(policy_key::kObsNormEps, kDefaultObsNormEps);

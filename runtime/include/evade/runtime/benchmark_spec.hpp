@@ -1,4 +1,4 @@
-// The evade benchmark, version 1 (shared/benchmark.md): every task constant in one place, under
+// The evade benchmark, version 2 (shared/benchmark.md): every task constant in one place, under
 // that page's names. The robot itself (DH, limits, geometry) lives in ur5e.hpp.
 #pragma once
 
@@ -7,7 +7,11 @@
 namespace evade {
 namespace spec {
 
-constexpr int kBenchmarkVersion = 1;
+constexpr int kBenchmarkVersion = 2;
+// Models trained under versions kOldestModelBenchmarkVersion .. kBenchmarkVersion load and run:
+// version 2 changed only the rules (contacts between control steps, every non-adjacent
+// self-collision pair, the contact report), not the action, reward or observation layouts.
+constexpr int kOldestModelBenchmarkVersion = 1;
 constexpr double kPi = ur5e::kPi;
 
 // Frames: world = UR5e base = DH frame 0; floor plane.
@@ -56,6 +60,9 @@ constexpr double kActionNoise = 0.02;        // executed action, before scaling
 
 // Episode.
 constexpr int kMaxSteps = 1500;
+// Contact report (v2, item 3): a collision is "moving" when the robot's speed at the contact
+// point exceeds this, otherwise "standstill".
+constexpr double kMovingContactSpeed = 0.05;  // [m/s]
 constexpr double kSuccessDistance = 0.05;
 constexpr double kBoundaryLo[3] = {-0.3, -1.1, -0.2};
 constexpr double kBoundaryHi[3] = {1.1, 0.5, 1.1};

@@ -43,28 +43,34 @@ inline T obstacle_clearance(const Segment<T> seg[ur5e::kNumCapsules], const Vec3
   return best;
 }
 
-// Smallest surface distance over the self-collision pairs.
+// Smallest surface distance over the self-collision pairs (and which pair, if asked).
 template <class T>
-inline T self_clearance(const Segment<T> seg[ur5e::kNumCapsules]) {
+inline T self_clearance(const Segment<T> seg[ur5e::kNumCapsules], int* closest_pair = nullptr) {
   T best = T(1e9);
-  for (const auto& pair : ur5e::kSelfCollisionPairs) {
-    const int i = pair[0], j = pair[1];
+  for (int p = 0; p < ur5e::kNumSelfCollisionPairs; ++p) {
+    const int i = ur5e::kSelfCollisionPairs[p][0], j = ur5e::kSelfCollisionPairs[p][1];
     const T d = segment_segment_distance(seg[i].a, seg[i].b, seg[j].a, seg[j].b) -
                 T(ur5e::kCapsules[i].radius) - T(ur5e::kCapsules[j].radius);
-    if (d < best) best = d;
+    if (d < best) {
+      best = d;
+      if (closest_pair) *closest_pair = p;
+    }
   }
   return best;
 }
 
-// Smallest height of a moving capsule's surface above the floor plane.
+// Smallest height of a moving capsule's surface above the floor plane (and which capsule).
 template <class T>
-inline T floor_clearance(const Segment<T> seg[ur5e::kNumCapsules]) {
+inline T floor_clearance(const Segment<T> seg[ur5e::kNumCapsules], int* closest_capsule = nullptr) {
   T best = T(1e9);
   for (int k = 0; k < ur5e::kNumCapsules; ++k) {
     if (ur5e::kCapsules[k].link == 0) continue;  // the base stands on its pedestal
     const T low = seg[k].a.z < seg[k].b.z ? seg[k].a.z : seg[k].b.z;
     const T d = low - T(ur5e::kCapsules[k].radius) - T(spec::kFloorZ);
-    if (d < best) best = d;
+    if (d < best) {
+      best = d;
+      if (closest_capsule) *closest_capsule = k;
+    }
   }
   return best;
 }

@@ -88,14 +88,17 @@ constexpr Capsule kCapsules[kNumCapsules] = {
     {"wrist_3", 6, {0.0, 0.0, -0.07}, {0.0, 0.0, -0.005}, 0.040},
 };
 
-// Capsule pairs checked for self-collision: non-adjacent links whose housings can really meet.
-// The wrist housings (links 4-6) are nested by design and never checked against each other.
-constexpr int kNumSelfCollisionPairs = 14;
+// Capsule pairs checked for self-collision: every pair on non-adjacent links (benchmark v2,
+// item 2; adjacent = joined by one joint). Some can never meet within this geometry (the upper
+// arm tube runs 0.138 m beside the base axis; the wrist housings keep >= 0.014 m apart at any
+// angles, tests/test_kinematics.cpp samples them), and they are checked all the same.
+constexpr int kNumSelfCollisionPairs = 19;
 constexpr int kSelfCollisionPairs[kNumSelfCollisionPairs][2] = {
-    {0, 3}, {0, 4}, {0, 5}, {0, 6}, {0, 7},  // base vs elbow, forearm, wrist
-    {1, 3}, {1, 4}, {1, 5}, {1, 6}, {1, 7},  // shoulder vs elbow, forearm, wrist
-    {2, 5}, {2, 6}, {2, 7},                  // upper arm vs wrist
-    {4, 7},                                  // forearm vs wrist 3
+    {0, 2}, {0, 3}, {0, 4}, {0, 5}, {0, 6}, {0, 7},  // base vs upper arm, elbow, forearm, wrist
+    {1, 3}, {1, 4}, {1, 5}, {1, 6}, {1, 7},          // shoulder vs elbow, forearm, wrist
+    {2, 5}, {2, 6}, {2, 7},                          // upper arm vs wrist
+    {3, 6}, {3, 7}, {4, 6}, {4, 7},                  // elbow and forearm vs wrist 2, wrist 3
+    {5, 7},                                          // wrist 1 vs wrist 3
 };
 
 }  // namespace ur5e
