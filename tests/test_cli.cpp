@@ -80,6 +80,15 @@ TEST(CliEval, BadInputExitsNonZeroWithMessage) {
       {"eval --controller warp --dataset 1d", "unknown controller kind 'warp'"},
       {"eval --controller scripted:x --dataset 1d", "takes no argument"},
       {"eval --dataset 1d", "--controller"},
+      {"eval --controller scripted --dataset 1d --faults gremlins",
+       "--faults: unknown fault kind 'gremlins' (known: policy-nan, policy-range, "
+       "obstacle-stale, obstacle-frozen, joints-stale, joints-frozen)"},
+      {"eval --controller scripted --dataset 1d --faults policy-nan:0", "RATE must be in (0, 100]"},
+      {"eval --controller scripted --dataset 1d --faults policy-nan:1:2.5",
+       "CYCLES must be an integer in [1, 1500]"},
+      {"eval --controller scripted --dataset 1d --faults policy-nan,policy-nan", "given twice"},
+      {"eval --controller firmware:M,P --dataset 1d --faults policy-nan",
+       "not supported for firmware: controllers"},
   };
   for (const Case& c : cases) {
     const CommandResult r = run(c.args);
@@ -123,20 +132,61 @@ TEST(CliEval, JsonReportHasTheDocumentedLayout) {
   ASSERT_NE(f, nullptr);
   const auto j = nlohmann::json::parse(f);
   std::fclose(f);
-  for (const char* key : {"success", "collision", "failure", "episode_length"}) {
+  EXPECT_EQ(j["benchmark_version"], 2);
+  for (const char* key : {"success", "collision", "collision_moving", "collision_standstill",
+                          "failure", "episode_length"}) {
     ASSERT_TRUE(j["summary"].contains(key)) << key;
     EXPECT_TRUE(j["summary"][key].contains("mean"));
     EXPECT_TRUE(j["summary"][key].contains("std"));
+    for (const auto& seed : j["seeds"]) EXPECT_TRUE(seed.contains(key)) << key;
   }
+  EXPECT_NEAR(j["summary"]["collision"]["mean"].get<double>(),
+              j["summary"]["collision_moving"]["mean"].get<double>() +
+                  j["summary"]["collision_standstill"]["mean"].get<double>(),
+              1e-9);
   EXPECT_EQ(j["seeds"].size(), 2u);
   ASSERT_EQ(j["episodes"].size(), 10u);
   const auto& e = j["episodes"][0];
   for (const char* key : {"outcome", "type", "steps", "min_clearance"})
     EXPECT_TRUE(e.contains(key)) << key;
+  // The scripted servo collides in most 2D episodes: each collision carries its contact report.
+  int contacts = 0;
+  for (const auto& ep : j["episodes"]) {
+    const bool collided = ep["outcome"].get<std::string>().rfind("collision", 0) == 0;
+    EXPECT_EQ(ep.contains("contact"), collided);
+    if (!collided) continue;
+    ++contacts;
+    for (const char* key : {"kind", "geometry", "time", "step", "substep", "depth", "point",
+                            "robot_speed", "relative_speed", "moving"})
+      EXPECT_TRUE(ep["contact"].contains(key)) << key;
+  }
+  EXPECT_GT(contacts, 0);
   const double sum = j["summary"]["success"]["mean"].get<double>() +
                      j["summary"]["collision"]["mean"].get<double>() +
                      j["summary"]["failure"]["mean"].get<double>();
   EXPECT_NEAR(sum, 100.0, 1e-9);
+}
+
+// --faults: the JSON names each kind with its activity, and a detectable fault reaches the
+// supervisor (NaN policy output: rule 6 hands control to the APF).
+TEST(CliEval, FaultsAreReportedAndReachTheSupervisor) {
+  const std::string path = testing::TempDir() + "/evade_eval_faults.json";
+  const std::string models = std::string(EVADE_SOURCE_DIR) + "/models/";
+  const CommandResult r =
+      run("eval --controller policy+apf:" + models + "policy.safetensors," + models +
+          "apf_combined.json --dataset 2d --seeds 1 --episodes 20 --faults policy-nan:5:10 "
+          "--json " +
+          path);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("Faults active: policy-nan"), std::string::npos) << r.out;
+  FILE* f = std::fopen(path.c_str(), "r");
+  ASSERT_NE(f, nullptr);
+  const auto j = nlohmann::json::parse(f);
+  std::fclose(f);
+  ASSERT_TRUE(j["faults"].contains("policy-nan"));
+  EXPECT_EQ(j["faults"]["policy-nan"]["burst_cycles"], 10);
+  EXPECT_GT(j["faults"]["policy-nan"]["active_cycles"].get<long long>(), 0);
+  EXPECT_GT(j["supervisor"]["reason"]["policy-non-finite"]["cycles"].get<long long>(), 0);
 }
 
 }  // namespace

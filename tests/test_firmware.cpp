@@ -55,9 +55,13 @@ struct TestHal {
   void write_command(const float qdot[kJ]) { commands.emplace_back(qdot, qdot + kJ); }
 };
 
+// The HAL contract below checks every command against the acceleration limit, so these rigs
+// ramp the policy's command too (ramp_policy, for a HAL whose robot does not ramp itself); the
+// default, where the robot's speedj ramps, is checked in NominalCommandIsThePolicysOwn.
 FirmwareConfig test_config() {
   FirmwareConfig c;
   c.supervisor.apf = apf_hand_picked_params<float>();
+  c.supervisor.ramp_policy = true;
   return c;
 }
 
@@ -206,6 +210,25 @@ TEST(Firmware, NominalCycleRunsThePolicyAndWritesItsCommand) {
   EXPECT_EQ(rig.state->source_count[0], 30u);
   EXPECT_EQ(rig.state->reason_count[0], 30u);
   expect_safe(rig.hal, "nominal");
+}
+
+// By default (ramp_policy off) a nominal cycle writes the policy's proposal itself, from the
+// first cycle on: no rule fired, so the supervisor changes nothing.
+TEST(Firmware, NominalCommandIsThePolicysOwn) {
+  Rig rig;
+  rig.config.supervisor.ramp_policy = false;
+  firmware_reset(rig.config, rig.state.get());
+  bool jumped = false;
+  for (int k = 0; k < 10; ++k) {
+    const CycleOutput& out = rig.cycle();
+    ASSERT_EQ(out.source, SupervisorSource::kPolicy) << k;
+    for (int j = 0; j < kJ; ++j) {
+      EXPECT_EQ(out.qdot[j], out.policy_qdot[j]) << k << " " << j;
+      EXPECT_EQ(rig.hal.commands.back()[static_cast<size_t>(j)], out.policy_qdot[j]);
+    }
+    jumped = jumped || max_abs(out.qdot) > static_cast<float>(ur5e::kMaxJointAccel) * 0.01f;
+  }
+  EXPECT_TRUE(jumped);  // the shipped policy asks for more than one ramp step at once
 }
 
 TEST(Firmware, CycleStatisticsKeepMaxAndMean) {

@@ -53,12 +53,17 @@ struct Harness {
   }
 };
 
+// Finite and within the speed limit always; within the acceleration limit whenever the
+// supervisor made the command itself (APF, stop) or ramps the policy too (ramp_policy).
 void expect_finite_and_limited(const SupervisorOutput& out, const float prev[kJ],
                                const SupervisorConfig& cfg) {
+  const bool ramped = out.source != SupervisorSource::kPolicy || cfg.ramp_policy;
   for (int j = 0; j < kJ; ++j) {
     ASSERT_TRUE(std::isfinite(out.qdot[j])) << j;
     EXPECT_LE(std::fabs(out.qdot[j]), cfg.max_speed) << j;
-    EXPECT_LE(std::fabs(out.qdot[j] - prev[j]), cfg.max_accel * cfg.dt * (1 + 1e-6f)) << j;
+    if (ramped) {
+      EXPECT_LE(std::fabs(out.qdot[j] - prev[j]), cfg.max_accel * cfg.dt * (1 + 1e-6f)) << j;
+    }
   }
 }
 
@@ -284,7 +289,19 @@ TEST(Supervisor, ClearanceRuleHandsOverToTheApfWithHysteresis) {
 }
 
 TEST(Supervisor, LimitsSpeedAndAccelerationAndRampsToAStop) {
+  // Nominal cycles pass the policy's command unchanged: the robot ramps it itself.
+  {
+    Harness h;
+    Cycle c;
+    for (int j = 0; j < kJ; ++j) c.policy[j] = j % 2 ? -3.0f : 3.0f;
+    const SupervisorOutput out = h.step(c);
+    EXPECT_EQ(out.source, SupervisorSource::kPolicy);
+    EXPECT_FALSE(out.flags & kSupAccelLimited);
+    for (int j = 0; j < kJ; ++j) EXPECT_EQ(out.qdot[j], c.policy[j]);
+  }
+  // ramp_policy: the policy's command is ramped at max_accel too.
   Harness h;
+  h.cfg.ramp_policy = true;
   Cycle c;
   for (int j = 0; j < kJ; ++j) c.policy[j] = j % 2 ? -3.0f : 3.0f;
   SupervisorOutput out = h.step(c);

@@ -21,3 +21,7 @@ evade_add_test(test_filter_controller
   SOURCES test_filter_controller.cpp
   LIBS evade::train)
 add_dependencies(test_filter_controller evade)
+# The supervisor without faults equals the raw policy; --faults injection (issue 14, item 4).
+evade_add_test(test_faults
+  SOURCES test_faults.cpp
+  LIBS evade::train)

@@ -32,6 +32,7 @@ add_library(evade_train STATIC
   apf/apf_fit.cpp
   # eval/: the evaluation protocol
   eval/evaluator.cpp
+  eval/fault_injection.cpp
   # sac/: the Soft Actor-Critic trainer
   sac/train_config.cpp
   sac/sac_checkpoint.cpp

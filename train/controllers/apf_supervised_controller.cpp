@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "apf/apf_params_file.hpp"
+#include "eval/fault_injection.hpp"
 
 namespace evade {
 
@@ -71,9 +72,15 @@ void ApfSupervisedController::reset() {
   cycle_ = 0;
 }
 
+bool ApfSupervisedController::attach_faults(FaultInjector* faults) {
+  faults_ = faults;
+  return true;
+}
+
 void ApfSupervisedController::step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoints]) {
   double primary[ur5e::kNumJoints];
   primary_->step(in, primary);
+  if (faults_) faults_->corrupt_command(primary);  // a faulty primary, seen by the supervisor
   float policy[ur5e::kNumJoints];
   for (int j = 0; j < ur5e::kNumJoints; ++j) policy[j] = static_cast<float>(primary[j]);
   SupervisorInputs si;
@@ -81,6 +88,11 @@ void ApfSupervisedController::step(const RawInputs& in, double qdot_cmd[ur5e::kN
   si.now_us = cycle_ * 10000u;  // simulated 100 Hz clock; the inputs are this cycle's
   si.joint_stamp_us = si.now_us;
   si.obstacle_stamp_us = si.now_us;
+  if (faults_) {  // the injector's clock: stale faults hold a stamp
+    si.now_us = faults_->stamps().now_us;
+    si.joint_stamp_us = faults_->stamps().joint_us;
+    si.obstacle_stamp_us = faults_->stamps().obstacle_us;
+  }
   si.policy_qdot = policy;
   last_ = supervisor_step(config_, &state_, si);
   for (int j = 0; j < ur5e::kNumJoints; ++j) qdot_cmd[j] = last_.qdot[j];

@@ -4,8 +4,9 @@
 //   supervised:KIND[:ARG],PARAMS.json[,clearance=M][,hold=N]   (any primary, e.g. "scripted")
 // policy+apf:M,P is supervised:policy:M,P. clearance=M enables rule 7 (APF below M metres of
 // robot-obstacle clearance), hold=N its hysteresis in cycles. In the simulator the inputs are
-// fresh every cycle (stamps = the cycle's time), so the watchdog never fires there; the other
-// rules see exactly what the robot would.
+// fresh every cycle (stamps = the cycle's time), so the watchdog fires only under injected
+// faults (evade eval --faults, eval/fault_injection.hpp); the other rules see exactly what the
+// robot would.
 #pragma once
 
 #include <atomic>
@@ -40,6 +41,7 @@ class ApfSupervisedController : public Controller {
                           std::shared_ptr<SupervisorUsage> usage);
   void reset() override;
   void step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoints]) override;
+  bool attach_faults(FaultInjector* faults) override;
   const SupervisorOutput& last_output() const { return last_; }
 
  private:
@@ -49,6 +51,7 @@ class ApfSupervisedController : public Controller {
   std::shared_ptr<SupervisorUsage> usage_;
   SupervisorOutput last_ = {};
   uint32_t cycle_ = 0;
+  FaultInjector* faults_ = nullptr;
 };
 
 struct SupervisedSpec {

@@ -10,6 +10,8 @@
 
 namespace evade {
 
+class FaultInjector;  // eval/fault_injection.hpp
+
 class Controller {
  public:
   virtual ~Controller() = default;
@@ -17,6 +19,11 @@ class Controller {
   virtual void reset() = 0;
   // One 100 Hz cycle. qdot_cmd [rad/s]; the environment limits it to +-pi.
   virtual void step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoints]) = 0;
+  // Fault injection (evade eval --faults): a controller that supervises another takes the
+  // injector, applies its command faults between the two and reads its stamps, and returns
+  // true. Otherwise (false) the evaluator applies the command faults to this controller's
+  // output on its way to the robot.
+  virtual bool attach_faults(FaultInjector* /*faults*/) { return false; }
 };
 
 // Makes one fresh controller per episode worker (controllers are not shared across threads).

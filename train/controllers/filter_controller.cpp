@@ -8,6 +8,7 @@ EVADE_STRICT_FP_FILE
 #include <stdexcept>
 
 #include "controllers/safety_filter_params_file.hpp"
+#include "eval/fault_injection.hpp"
 
 namespace evade {
 
@@ -63,9 +64,17 @@ void FilterController::reset() {
   safety_filter_reset(&state_, config_);
 }
 
+bool FilterController::attach_faults(FaultInjector* faults) {
+  // A supervising primary applies the command faults itself; otherwise they enter here,
+  // between the primary and the filter.
+  faults_ = primary_->attach_faults(faults) ? nullptr : faults;
+  return true;
+}
+
 void FilterController::step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoints]) {
   double primary[ur5e::kNumJoints];
   primary_->step(in, primary);
+  if (faults_) faults_->corrupt_command(primary);
   float nominal[ur5e::kNumJoints];
   for (int j = 0; j < ur5e::kNumJoints; ++j) nominal[j] = static_cast<float>(primary[j]);
   SafetyFilterInputs fi;

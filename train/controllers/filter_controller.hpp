@@ -39,6 +39,7 @@ class FilterController : public Controller {
                    std::shared_ptr<SafetyFilterUsage> usage);
   void reset() override;
   void step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoints]) override;
+  bool attach_faults(FaultInjector* faults) override;
   const SafetyFilterOutput& last_output() const { return last_; }
 
  private:
@@ -47,6 +48,7 @@ class FilterController : public Controller {
   SafetyFilterState state_;
   std::shared_ptr<SafetyFilterUsage> usage_;
   SafetyFilterOutput last_ = {};
+  FaultInjector* faults_ = nullptr;  // command faults between the primary and the filter
 };
 
 struct FilterSpec {

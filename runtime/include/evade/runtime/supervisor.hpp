@@ -14,7 +14,10 @@
 //   8. otherwise                                                     -> policy
 //   9. the chosen APF command non-finite (cannot happen with valid
 //      inputs and parameters; checked anyway)                        -> stop
-// Then, whatever the source: |qdot_j| <= max_speed and |qdot_j - previous_j| <= max_accel * dt.
+// Then, whatever the source: |qdot_j| <= max_speed; and for the supervisor's own commands (APF,
+// stop), |qdot_j - previous_j| <= max_accel * dt. The policy's command is not ramped unless
+// ramp_policy is set: the robot's velocity interface (UR's speedj, the benchmark's servo) ramps
+// it already, and a second ramp would change every nominal cycle (no rule fired, nothing to do).
 // A stop is a ramp to zero at the acceleration limit. The output is finite whatever the inputs
 // (non-finite state is reset). Heap-free, exception-free, float; the caller owns the state.
 #pragma once
@@ -138,6 +141,9 @@ struct SupervisorConfig {
   float apf_clearance = -1.0f;            // [m] APF below this clearance; < 0 disables rule 7
   int apf_hold_cycles = 10;               // rule 7 keeps the APF this many cycles after
   int recovery_cycles = 5;                // good cycles needed after a stop by rules 1-4
+  // Also ramp the policy's command at max_accel: for a robot whose velocity interface does not
+  // limit acceleration itself. Off: a nominal cycle passes the policy's command unchanged.
+  bool ramp_policy = false;
 };
 
 // Caller-owned state; supervisor_reset() before the first cycle.
@@ -320,6 +326,7 @@ inline SupervisorOutput supervisor_step(const SupervisorConfig& cfg, SupervisorS
   }
 
   // Limits on whatever goes out; a stop is the zero command through the same ramp.
+  const bool ramp = source != SupervisorSource::kPolicy || cfg.ramp_policy;
   const float max_delta = cfg.max_accel * cfg.dt;
   for (int j = 0; j < kJ; ++j) {
     float v = cmd[j];
@@ -331,7 +338,9 @@ inline SupervisorOutput supervisor_step(const SupervisorConfig& cfg, SupervisorS
       out.flags |= kSupSpeedLimited;
     }
     const float prev = st->prev_qdot[j];
-    if (v > prev + max_delta) {
+    if (!ramp) {
+      // The robot's own ramp limits the policy's command (see ramp_policy).
+    } else if (v > prev + max_delta) {
       v = prev + max_delta;
       out.flags |= kSupAccelLimited;
     } else if (v < prev - max_delta) {
