@@ -1,14 +1,19 @@
 #!/usr/bin/python3
-"""Reproduces the paper's Table II: every controller on every dataset through `evade eval`, one
-JSON report per run, then a Markdown table next to the paper's numbers.
+"""Reproduces the paper's Table II under benchmark version 2: every controller on every dataset
+through `evade eval`, one JSON report per run, then a Markdown table next to the paper's numbers,
+and a fault-injection table (combined dataset) of the policy with and without the supervisor.
 
 Usage: scripts/table2.py [--seeds 10] [--episodes 100] [--seed-base 1000000000]
                          [--out docs/results] [--model models/policy.safetensors]
-                         [--supervisor ARGS] [--threads 2]
+                         [--filter models/safety_filter.json] [--supervisor ARGS] [--oracle]
+                         [--no-faults] [--threads 2]
 
-Rows: the shipped policy (`policy:`), the policy under the supervisor with the combined APF as
-fallback (`policy+apf:`), the Ceres-fitted APF of each dataset (`apf:models/apf_DATASET.json`)
-and the scripted no-avoidance servo. Writes OUT/DATASET_ROW.json and OUT/table2.md.
+Rows: the shipped policy (`policy:`), the policy under the safety filter (`policy+filter:`), the
+Ceres-fitted APF of each dataset (`apf:models/apf_DATASET.json`), the scripted no-avoidance servo,
+and with --oracle the privileged planner (`oracle`, slow). Collisions are given with their
+moving / standstill split (benchmark v2, item 3). `policy+apf:` is not a Table II row: with no
+fault it is the policy, episode for episode (docs/supervisor.md); the fault table shows what it
+is for. Writes OUT/DATASET_ROW.json, OUT/faults_KIND_ROW.json and OUT/table2.md.
 """
 import argparse
 import json
@@ -34,20 +39,30 @@ PAPER = {
 }
 
 
-def run(evade, spec, dataset, args, out):
+FAULTS = ["policy-nan", "policy-range", "obstacle-stale", "obstacle-frozen", "joints-stale",
+          "joints-frozen"]
+METRICS = ["success", "collision", "failure", "episode length"]
+
+
+def run(evade, spec, dataset, args, out, extra=()):
     cmd = [evade, "eval", "--controller", spec, "--dataset", dataset, "--seeds", str(args.seeds),
            "--episodes", str(args.episodes), "--seed-base", str(args.seed_base),
-           "--threads", str(args.threads), "--json", out]
+           "--threads", str(args.threads), "--json", out, *extra]
     print("+", " ".join(cmd), flush=True)
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     with open(out) as f:
         s = json.load(f)["summary"]
-    return [(s[k]["mean"], s[k]["std"]) for k in ("success", "collision", "failure")] + [
-        (s["episode_length"]["mean"], s["episode_length"]["std"])]
+    # success, collision (+ moving, standstill means), failure, episode length
+    return [(s["success"]["mean"], s["success"]["std"]),
+            (s["collision"]["mean"], s["collision"]["std"], s["collision_moving"]["mean"],
+             s["collision_standstill"]["mean"]),
+            (s["failure"]["mean"], s["failure"]["std"]),
+            (s["episode_length"]["mean"], s["episode_length"]["std"])]
 
 
 def cell(v):
-    return f"{v[0]:.2f} ± {v[1]:.2f}"
+    text = f"{v[0]:.2f} ± {v[1]:.2f}"
+    return text + (f" ({v[2]:.2f} / {v[3]:.2f})" if len(v) == 4 else "")
 
 
 def main():
@@ -59,6 +74,9 @@ def main():
     ap.add_argument("--out", default="docs/results")
     ap.add_argument("--model", default="models/policy.safetensors")
     ap.add_argument("--supervisor", default="", help="extra policy+apf arguments, e.g. clearance=0.05,hold=10")
+    ap.add_argument("--filter", default="models/safety_filter.json", help="safety filter parameter file")
+    ap.add_argument("--oracle", action="store_true", help="add the oracle row (slow)")
+    ap.add_argument("--no-faults", action="store_true", help="skip the fault-injection table")
     ap.add_argument("--evade", default="build/bin/evade")
     args = ap.parse_args()
     if not os.path.exists(args.evade):
@@ -68,24 +86,42 @@ def main():
     # (row name, file tag, controller spec for a dataset)
     rows = [
         ("RL (ours, `policy:`)", "policy", lambda d: f"policy:{args.model}"),
-        ("RL + APF fallback (`policy+apf:`)", "policy_apf", lambda d: f"policy+apf:{args.model},{fallback}"),
+        ("RL + safety filter (`policy+filter:`)", "policy_filter",
+         lambda d: f"policy+filter:{args.model},{args.filter}"),
         ("Ceres APF (`apf:models/apf_DATASET.json`)", "apf", lambda d: f"apf:models/apf_{d}.json"),
         ("scripted servo (no avoidance)", "scripted", lambda d: "scripted"),
     ]
+    if args.oracle:
+        rows.append(("oracle (privileged planner, `oracle`)", "oracle", lambda d: "oracle"))
     results = {}
     for name, tag, spec in rows:
         results[name] = {d: run(args.evade, spec(d), d, args, os.path.join(args.out, f"{d}_{tag}.json"))
                          for d in DATASETS}
-    lines = [f"Protocol: {args.seeds} seeds x {args.episodes} episodes per dataset, seeds from {args.seed_base}; "
-             "mean ± sample std over seeds (%); episode length in steps.", ""]
+    lines = [f"Benchmark version 2. Protocol: {args.seeds} seeds x {args.episodes} episodes per dataset, "
+             f"seeds from {args.seed_base}; mean ± sample std over seeds (%); collision (moving / "
+             "standstill); episode length in steps. The paper's rows are its Table II (version-1 rules).",
+             ""]
     lines.append("| controller | metric | 1D | 2D | 3D | combined |")
     lines.append("|---|---|---|---|---|---|")
-    order = ["APF (paper)", rows[2][0], "RL (paper)", rows[0][0], rows[1][0], rows[3][0]]
+    order = ["APF (paper)", rows[2][0], "RL (paper)", rows[0][0], rows[1][0], rows[3][0]] + \
+        [r[0] for r in rows[4:]]
     for name in order:
         src = PAPER.get(name) or results[name]
-        metrics = ["success", "collision", "failure"] + (["episode length"] if name in results else [])
-        for i, m in enumerate(metrics):
+        n = 4 if name in results else 3
+        for i, m in enumerate(METRICS[:n]):
             lines.append(f"| {name if i == 0 else ''} | {m} | " + " | ".join(cell(src[d][i]) for d in DATASETS) + " |")
+    if not args.no_faults:
+        # What the supervisor is for: each fault (1 burst/s of 0.2 s) on the combined dataset.
+        lines += ["", "Fault injection (`--faults KIND`, 1 burst/s x 20 cycles), combined dataset: "
+                  "collision % (moving / standstill) and success %.", "",
+                  "| fault | `policy:` collision | `policy+apf:` collision | `policy:` success | "
+                  "`policy+apf:` success |", "|---|---|---|---|---|"]
+        for kind in FAULTS:
+            raw = run(args.evade, f"policy:{args.model}", "combined", args,
+                      os.path.join(args.out, f"faults_{kind}_policy.json"), ["--faults", kind])
+            sup = run(args.evade, f"policy+apf:{args.model},{fallback}", "combined", args,
+                      os.path.join(args.out, f"faults_{kind}_policy_apf.json"), ["--faults", kind])
+            lines.append(f"| {kind} | {cell(raw[1])} | {cell(sup[1])} | {cell(raw[0])} | {cell(sup[0])} |")
     text = "\n".join(lines) + "\n"
     path = os.path.join(args.out, "table2.md")
     with open(path + ".tmp", "w") as f:
