@@ -99,13 +99,17 @@ TEST(ApfRollout, KinematicRolloutTracksMuJoCo) {
         for (int j = 0; j < kJ; ++j)
           worst = std::fmax(worst, std::fabs(q[j] - q_log[env.steps()][j]));
     }
+    std::printf("episode %d: max joint difference over 30 steps %.3g rad\n", e, worst);
+    // Measured 0.80 to 3.52 mrad (AMD EPYC): margin 1.5 mrad. The gap is the kinematic model's
+    // (no servo dynamics), not rounding, so another CPU does not move it.
     EXPECT_LT(worst, 5e-3) << "episode " << e;
     const bool mj_success = env.outcome() == Outcome::kSuccess;
     const bool mj_collision = is_collision(env.outcome());
     agree += mj_success == (info.outcome == RolloutOutcome::kSuccess) &&
              mj_collision == (info.outcome == RolloutOutcome::kCollision);
   }
-  EXPECT_GE(agree, n - 1);
+  std::printf("outcomes agree in %d of %d episodes\n", agree, n);
+  EXPECT_GE(agree, n - 1);  // measured 6 of 6 (AMD EPYC): a margin of one episode
 }
 
 TEST(ApfFit, ImitationRecoversKnownParametersFromMuJoCoEpisodes) {

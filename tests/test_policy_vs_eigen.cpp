@@ -18,10 +18,13 @@
 namespace {
 
 using evade::sac::Mat;
+// Measured 2.72e-7 (trainer agent) and 2.38e-7 (rich model) on AMD EPYC, -march=native: a
+// margin of 37x.
 constexpr double kEigenTolerance = 1e-5;
 // The trained shipped model is far steeper than freshly initialised ones (normalised inputs up to
 // the clip of 10, trained weights), so the same rounding differences reach the actions ~100x
-// larger (measured 2.6e-5); still four orders below any layout or weight-order mistake.
+// larger (measured 1.75e-5 on AMD EPYC, 2.6e-5 on the CPU of docs/codegen.md: a margin of 3.8x
+// at the worst); still four orders below any layout or weight-order mistake.
 constexpr double kTrainedTolerance = 1e-4;
 
 // The actor as a model file would hold it (what Trainer::export_policy writes).
