@@ -502,3 +502,13 @@ TEST(SafetyFilter, SameInputsGiveTheSameBits) {
 
 }  // namespace
 }  // namespace evade
+
+// Every flag bit has its own name (the JSON report and the table print them).
+TEST(SafetyFilter, EveryFlagHasADistinctName) {
+  for (int i = 0; i < evade::kNumSafetyFilterFlags; ++i) {
+    const char* name = evade::safety_filter_flag_name(i);
+    ASSERT_NE(name, nullptr) << i;
+    EXPECT_STRNE(name, "unknown") << i;
+    for (int k = 0; k < i; ++k) EXPECT_STRNE(name, evade::safety_filter_flag_name(k)) << i;
+  }
+}

@@ -76,7 +76,8 @@ inline const char* safety_filter_flag_name(int bit) {
                                                          "obstacle-invalid", "nominal-invalid",
                                                          "recovering",       "obstacle-speed-cut",
                                                          "active",           "acted",
-                                                         "infeasible",       "stop"};
+                                                         "infeasible",       "stop",
+                                                         "nominal-clipped"};
   return bit >= 0 && bit < kNumSafetyFilterFlags ? kNames[bit] : "unknown";
 }
 
