@@ -49,7 +49,8 @@ def relayout(header, data, drop=None, add=None):
         blobs[k], shapes[k] = blob, shape
     out, packed = {"__metadata__": header["__metadata__"]} if "__metadata__" in header else {}, b""
     for k in sorted(blobs):
-        out[k] = {"dtype": "F32", "shape": shapes[k], "data_offsets": [len(packed), len(packed) + len(blobs[k])]}
+        span = [len(packed), len(packed) + len(blobs[k])]
+        out[k] = {"dtype": "F32", "shape": shapes[k], "data_offsets": span}
         packed += blobs[k]
     return out, packed
 
@@ -57,7 +58,8 @@ def relayout(header, data, drop=None, add=None):
 def make_model(tool, args):
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "m.safetensors")
-        subprocess.run([tool, "random", *args, "--out", path], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run([tool, "random", *args, "--out", path], check=True,
+                       stdout=subprocess.DEVNULL)
         with open(path, "rb") as f:
             return f.read()
 
@@ -84,13 +86,16 @@ def model_file_cases(valid, bare):
     cases["header_array"] = join(None, b"", raw_header="[]")
     cases["header_nul"] = join(None, b"", raw_header='{"a":1}\x00 ')
     cases["header_truncated_json"] = join(None, b"", raw_header=json.dumps(h)[:-7])
-    cases["header_deep_nesting"] = join(None, b"", raw_header='{"__metadata__":' + "[" * 64 + "]" * 64 + "}")
+    cases["header_deep_nesting"] = join(
+        None, b"", raw_header='{"__metadata__":' + "[" * 64 + "]" * 64 + "}")
     cases["header_invalid_utf8"] = join(None, b"", raw_header=b'{"\xff\xfe":{}}')
     cases["header_duplicate_key"] = join(
-        None, d, raw_header=json.dumps(h)[:-1] + "," + json.dumps(first) + ":" + json.dumps(h[first]) + "}")
+        None, d,
+        raw_header=json.dumps(h)[:-1] + "," + json.dumps(first) + ":" + json.dumps(h[first]) + "}")
     # __metadata__.
     cases["metadata_number"] = join(edit(lambda g: g.update({"__metadata__": 3})), d)
-    cases["metadata_value_not_string"] = join(edit(lambda g: g["__metadata__"].update({"obs_dim": 4})), d)
+    cases["metadata_value_not_string"] = join(
+        edit(lambda g: g["__metadata__"].update({"obs_dim": 4})), d)
     # Tensor entries.
     cases["entry_not_object"] = join(edit(lambda g: g.update({first: [1, 2]})), d)
     cases["entry_unknown_key"] = join(edit(lambda g: g[first].update({"strides": [1]})), d)
@@ -101,40 +106,48 @@ def model_file_cases(valid, bare):
     cases["dtype_f64"] = join(edit(lambda g: g[first].update({"dtype": "F64"})), d)
     cases["shape_negative"] = join(edit(lambda g: g[first].update({"shape": [-1, 4]})), d)
     cases["shape_fraction"] = join(edit(lambda g: g[first].update({"shape": [2.5]})), d)
-    cases["shape_overflow"] = join(edit(lambda g: g[first].update({"shape": [2**32, 2**32, 2**32]})), d)
+    cases["shape_overflow"] = join(
+        edit(lambda g: g[first].update({"shape": [2**32, 2**32, 2**32]})), d)
     cases["shape_rank_9"] = join(edit(lambda g: g[first].update({"shape": [1] * 9})), d)
     cases["shape_zero"] = join(edit(lambda g: g[first].update({"shape": [0, 4]})), d)
     cases["offsets_reversed"] = join(edit(lambda g: g[first].update(
         {"data_offsets": g[first]["data_offsets"][::-1]})), d)
     cases["offsets_past_end"] = join(edit(lambda g: g[first].update(
         {"data_offsets": [len(d) - 4, len(d) + 4]})), d)
-    cases["offsets_huge"] = join(edit(lambda g: g[first].update({"data_offsets": [0, 2**64 - 1]})), d)
+    cases["offsets_huge"] = join(
+        edit(lambda g: g[first].update({"data_offsets": [0, 2**64 - 1]})), d)
     cases["offsets_one_value"] = join(edit(lambda g: g[first].update({"data_offsets": [0]})), d)
     cases["offsets_overlap"] = join(edit(lambda g: g[names[1]].update(
         {"data_offsets": g[first]["data_offsets"]})), d)
     cases["data_truncated"] = valid[:-5]
     cases["data_trailing_bytes"] = valid + b"\0\0\0\0"
     # The policy on top of a well-formed file.
-    weight = next(k for k in names if k.endswith(".weight") and h[k]["shape"][0] != h[k]["shape"][1])
+    weight = next(k for k in names
+                  if k.endswith(".weight") and h[k]["shape"][0] != h[k]["shape"][1])
     cases["policy_missing_tensor"] = join(*relayout(h, d, drop=weight))
-    cases["policy_unexpected_tensor"] = join(*relayout(h, d, add={"extra.weight": ([1], b"\0" * 4)}))
+    cases["policy_unexpected_tensor"] = join(
+        *relayout(h, d, add={"extra.weight": ([1], b"\0" * 4)}))
     cases["policy_transposed_weight"] = join(edit(lambda g: g[weight].update(
         {"shape": g[weight]["shape"][::-1]})), d)
     cases["policy_nan_weight"] = join(h, with_value(h, d, first, 0, float("nan")))
     cases["policy_inf_weight"] = join(h, with_value(h, d, first, 1, float("inf")))
     cases["policy_hash_mismatch"] = join(h, with_value(h, d, first, 0, 0.125))
-    cases["policy_hash_malformed"] = join(edit(lambda g: g["__metadata__"].update({"content_hash": "sha256:xyz"})), d)
-    for key, value in [("format", "other-policy"), ("format_version", "2"), ("format_version", "1e99"),
+    cases["policy_hash_malformed"] = join(
+        edit(lambda g: g["__metadata__"].update({"content_hash": "sha256:xyz"})), d)
+    for key, value in [("format", "other-policy"), ("format_version", "2"),
+                       ("format_version", "1e99"),
                        ("obs_layout", "fancy"), ("obs_dim", "-3"), ("act_dim", "7"),
                        ("action_scale", "nan"), ("activation", "gelu"), ("benchmark_version", "0"),
                        ("obs_norm_eps", "0"), ("obs_clip", "-1")]:
         if key in meta or key in ("obs_norm_eps", "obs_clip"):
             cases[f"policy_meta_{key}_{value.replace('-', 'm').replace('.', '_')}"] = join(
                 edit(lambda g, k=key, v=value: g["__metadata__"].update({k: v})), d)
-    cases["policy_meta_missing_content_hash"] = join(edit(lambda g: g["__metadata__"].pop("content_hash")), d)
+    cases["policy_meta_missing_content_hash"] = join(
+        edit(lambda g: g["__metadata__"].pop("content_hash")), d)
     hb, db = split(bare)
     bnames = tensor_names(hb)
-    cases["bare_renamed_tensor"] = join({("x" + k if k == bnames[0] else k): v for k, v in hb.items()}, db)
+    cases["bare_renamed_tensor"] = join(
+        {("x" + k if k == bnames[0] else k): v for k, v in hb.items()}, db)
     cases["bare_nan_bias"] = join(hb, with_value(hb, db, bnames[-1], 0, float("nan")))
     cases["valid_paper_norm"] = valid
     cases["valid_bare"] = bare
@@ -162,7 +175,8 @@ def codegen_cases(tool):
         cases[f"accepted_metadata_{name}"] = join(g, d)
     cases["accepted_three_layers_partial_panels"] = make_model(
         tool, ["--layout", "paper", "--hidden", "33,2,5", "--seed", "12"])
-    cases["accepted_width_1"] = make_model(tool, ["--layout", "paper", "--hidden", "1", "--seed", "13"])
+    cases["accepted_width_1"] = make_model(
+        tool, ["--layout", "paper", "--hidden", "1", "--seed", "13"])
     bare = make_model(tool, ["--layout", "paper", "--hidden", "2", "--seed", "14", "--bare"])
     hb, db = split(bare)
     first = tensor_names(hb)[0]
@@ -181,7 +195,8 @@ def main():
     tool, out = sys.argv[1], sys.argv[2]
     valid = make_model(tool, ["--layout", "paper", "--hidden", "3,2", "--seed", "2", "--obs-norm"])
     bare = make_model(tool, ["--layout", "paper", "--hidden", "2", "--seed", "5", "--bare"])
-    for target, cases in [("model_file", model_file_cases(valid, bare)), ("codegen", codegen_cases(tool))]:
+    for target, cases in [("model_file", model_file_cases(valid, bare)),
+                          ("codegen", codegen_cases(tool))]:
         os.makedirs(os.path.join(out, target), exist_ok=True)
         for name, blob in sorted(cases.items()):
             with open(os.path.join(out, target, name + ".safetensors"), "wb") as f:
