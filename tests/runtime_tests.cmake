@@ -6,6 +6,8 @@ if(Ceres_FOUND)
   evade_add_test(test_kinematics_jet
     SOURCES test_kinematics_jet.cpp
     LIBS evade::runtime Ceres::ceres)
+else()
+  evade_add_skipped_test(test_kinematics_jet "Ceres not found (apt-get install libceres-dev)")
 endif()
 # The predictive safety filter (issue 14, item 3).
 evade_add_test(test_safety_filter
