@@ -11,12 +11,17 @@
 namespace evade {
 
 class FaultInjector;  // eval/fault_injection.hpp
+struct EpisodeSpec;   // sim/task_sampler.hpp
 
 class Controller {
  public:
   virtual ~Controller() = default;
   // Start of an episode: forget all internal state.
   virtual void reset() = 0;
+  // Privileged hook, called by the evaluator after reset(): the episode itself (true obstacle
+  // path and perturbation). Only the oracle (a yardstick, oracle_controller.hpp) reads it; every
+  // product controller ignores it and sees nothing but RawInputs.
+  virtual void begin_episode(const EpisodeSpec& /*episode*/) {}
   // One 100 Hz cycle. qdot_cmd [rad/s]; the environment limits it to +-pi.
   virtual void step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoints]) = 0;
   // Fault injection (evade eval --faults): a controller that supervises another takes the

@@ -6,6 +6,7 @@
 #include "controllers/controller.hpp"
 #include "controllers/filter_controller.hpp"
 #include "controllers/firmware_controller.hpp"
+#include "controllers/oracle_controller.hpp"
 #include "controllers/policy_controller.hpp"
 #include "controllers/scripted_controller.hpp"
 
@@ -18,6 +19,8 @@ ControllerFactory make_controller_factory(const std::string& spec) {
   if (parse_filter_spec(spec, &filter)) return make_filter_factory(filter, nullptr);
   ControllerFactory firmware;  // firmware:MODEL,PARAMS[,...]: the firmware in the loop
   if (make_firmware_factory(spec, &firmware)) return firmware;
+  ControllerFactory oracle;  // oracle[:MODEL][,key=value...]: the privileged planner
+  if (make_oracle_factory(spec, &oracle)) return oracle;
   const size_t colon = spec.find(':');
   const std::string kind = spec.substr(0, colon);
   const std::string arg = colon == std::string::npos ? "" : spec.substr(colon + 1);
@@ -45,7 +48,7 @@ ControllerFactory make_controller_factory(const std::string& spec) {
   throw std::invalid_argument(
       "unknown controller kind '" + kind +
       "' (known: scripted, zero, apf, policy, policy+apf, supervised, firmware, filter, "
-      "policy+filter)");
+      "policy+filter, oracle)");
 }
 
 }  // namespace evade

@@ -64,6 +64,7 @@ EvalReport evaluate(const ControllerFactory& factory, const EvalOptions& options
     Controller& controller = *controllers[worker];
     env.reset(episode);
     controller.reset();
+    controller.begin_episode(episode);  // ignored by all but the oracle
     FaultInjector* fault = faults[worker].get();
     if (fault) fault->reset(episode);
     double qdot[ur5e::kNumJoints];
