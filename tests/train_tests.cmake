@@ -25,3 +25,9 @@ add_dependencies(test_filter_controller evade)
 evade_add_test(test_faults
   SOURCES test_faults.cpp
   LIBS evade::train)
+# The oracle: servo model vs MuJoCo, a policy collision it avoids, determinism, spec errors
+# (issue 14, item 2).
+evade_add_test(test_oracle
+  SOURCES test_oracle.cpp
+  LIBS evade::train)
+add_dependencies(test_oracle evade)

@@ -164,7 +164,7 @@ void register_eval(CLI::App& app) {
          "KIND[:ARG]: scripted, zero, apf[:PARAMS.json], policy:MODEL, "
          "policy+apf:MODEL,PARAMS[,clearance=M][,hold=N], supervised:KIND[:ARG],PARAMS[,...], "
          "policy+filter:MODEL[,FILTER.json], filter:KIND[:ARG][,FILTER.json], "
-         "firmware:MODEL,PARAMS[,...]")
+         "firmware:MODEL,PARAMS[,...], oracle[:MODEL][,horizon=N,...] (privileged yardstick)")
       ->required();
   cmd->add_option("--dataset", a.dataset, "1d | 2d | 3d | combined")->required();
   cmd->add_option("--seeds", a.seeds, "Number of evaluation seeds (default 10)");

@@ -237,7 +237,8 @@ void OracleController::step(const RawInputs& in, double qdot_cmd[kJ]) {
   std::vector<Command> cmds, best_cmds;
   Candidate guide;
   double best = rollout(guide, &best_cmds);
-  if (best <= 0.0 || options_.always_search) {
+  if (options_.search == OracleSearch::kAlways ||
+      (options_.search == OracleSearch::kDanger && best <= 0.0)) {
     ++searches_;
     auto consider = [&](const Candidate& c) {
       const double score = rollout(c, &cmds);
@@ -390,10 +391,15 @@ bool make_oracle_factory(const std::string& spec, ControllerFactory* out) {
     } else if (key == "rounds") {
       options.rounds = parse_int_value(key, value, 0, 100);
     } else if (key == "search") {
-      if (value != "danger" && value != "always")
+      if (value == "never")
+        options.search = OracleSearch::kNever;
+      else if (value == "danger")
+        options.search = OracleSearch::kDanger;
+      else if (value == "always")
+        options.search = OracleSearch::kAlways;
+      else
         throw std::invalid_argument("controller 'oracle': search='" + value +
-                                    "' is not 'danger' or 'always'");
-      options.always_search = value == "always";
+                                    "' is not never, danger or always");
     } else {
       throw std::invalid_argument("controller 'oracle': unknown key '" + key +
                                   "' (known: horizon, margin, candidates, rounds, search)");

@@ -34,14 +34,18 @@
 
 namespace evade {
 
+// When the oracle searches beyond the guide's own plan. kNever is an ablation: the guide on the
+// true obstacle with the oracle's state estimate (what planning adds beyond perfect perception).
+enum class OracleSearch { kNever, kDanger, kAlways };
+
 struct OracleOptions {
   int horizon = 40;            // planning horizon [control steps] (0.4 s)
   double margin = 0.006;       // [m] obstacle clearance the plan keeps (action + joint noise)
   double self_margin = 0.002;  // [m] self and floor clearance the plan keeps
   int candidates = 24;         // random perturbations per refinement round
   int rounds = 2;              // refinement rounds of the random search
-  bool always_search = false;  // false: search only when the guide's own plan is unsafe
-  double filter_gain = 0.27;   // weight of the measured q against the model's prediction
+  OracleSearch search = OracleSearch::kDanger;  // kDanger: when the guide's plan is unsafe
+  double filter_gain = 0.27;  // weight of the measured q against the model's prediction
 };
 
 // Episodes' oracle random streams: Rng::stream(episode.noise_seed, kOracleStream).
@@ -105,7 +109,7 @@ class OracleController : public Controller {
 };
 
 // "oracle[:MODEL.safetensors][,key=value...]" (keys: horizon, margin, candidates, rounds,
-// search=danger|always). Returns false if spec is not an oracle spec; throws
+// search=never|danger|always). Returns false if spec is not an oracle spec; throws
 // std::invalid_argument naming the argument on a malformed one.
 bool make_oracle_factory(const std::string& spec, ControllerFactory* out);
 
