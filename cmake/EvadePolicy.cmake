@@ -1,12 +1,16 @@
-# evade_add_policy(TARGET <target> MODEL <file.safetensors> [NAME <identifier>])
+# evade_add_policy(TARGET <target> MODEL <file.safetensors> [NAME <identifier>]
+#                  [SAFETY_FILTER [SAFETY_FILTER_PARAMS <params.json>]])
 #
 # Generates the inference code of a policy model file at build time with evade-codegen and makes
 # <target> a static library of it, linking evade::runtime. Code includes "<NAME>.hpp" (and, in
 # tests, "<NAME>_golden.hpp"); everything is in namespace <NAME>. NAME defaults to <target>.
-# The code is regenerated whenever the model file or the generator changes. Works in the evade
-# tree and, after find_package(evade), in any other project (docs/codegen.md).
+# The code is regenerated whenever the model file, the parameter file or the generator changes.
+# SAFETY_FILTER: controller_step() runs the predictive safety filter on the policy's command
+# (evade-codegen --safety-filter), with the parameters of SAFETY_FILTER_PARAMS or, without it, the
+# runtime's defaults (= models/safety_filter.json). Works in the evade tree and, after
+# find_package(evade), in any other project (docs/codegen.md).
 function(evade_add_policy)
-  cmake_parse_arguments(PARSE_ARGV 0 ARG "" "TARGET;MODEL;NAME" "")
+  cmake_parse_arguments(PARSE_ARGV 0 ARG "SAFETY_FILTER" "TARGET;MODEL;NAME;SAFETY_FILTER_PARAMS" "")
   if(ARG_UNPARSED_ARGUMENTS)
     message(FATAL_ERROR "evade_add_policy: unexpected arguments: ${ARG_UNPARSED_ARGUMENTS}")
   endif()
@@ -15,6 +19,9 @@ function(evade_add_policy)
   endif()
   if(NOT ARG_NAME)
     set(ARG_NAME ${ARG_TARGET})
+  endif()
+  if(ARG_SAFETY_FILTER_PARAMS AND NOT ARG_SAFETY_FILTER)
+    message(FATAL_ERROR "evade_add_policy: SAFETY_FILTER_PARAMS needs SAFETY_FILTER")
   endif()
   # evade-codegen checks the name fully (keywords, reserved names); this catches typos early.
   if(NOT ARG_NAME MATCHES "^[A-Za-z][A-Za-z0-9_]*$")
@@ -29,11 +36,23 @@ function(evade_add_policy)
   get_filename_component(model "${ARG_MODEL}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
   set(dir "${CMAKE_CURRENT_BINARY_DIR}/evade_policy/${ARG_TARGET}")
   set(outputs "${dir}/${ARG_NAME}.hpp" "${dir}/${ARG_NAME}.cpp" "${dir}/${ARG_NAME}_golden.hpp")
+  set(filter_args "")
+  set(filter_depends "")
+  if(ARG_SAFETY_FILTER)
+    set(filter_args --safety-filter)
+    if(ARG_SAFETY_FILTER_PARAMS)
+      get_filename_component(params "${ARG_SAFETY_FILTER_PARAMS}" ABSOLUTE
+                             BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+      list(APPEND filter_args --safety-filter-params "${params}")
+      set(filter_depends "${params}")
+    endif()
+  endif()
   add_custom_command(
     OUTPUT ${outputs}
     COMMAND "${CMAKE_COMMAND}" -E make_directory "${dir}"
     COMMAND "$<TARGET_FILE:evade::evade-codegen>" "${model}" --name "${ARG_NAME}" --out "${dir}"
-    DEPENDS "${model}" evade::evade-codegen
+            ${filter_args}
+    DEPENDS "${model}" ${filter_depends} evade::evade-codegen
     COMMENT "evade-codegen: ${ARG_NAME} from ${ARG_MODEL}"
     VERBATIM)
 

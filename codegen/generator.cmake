@@ -1,8 +1,9 @@
 # The code generator (included from codegen/CMakeLists.txt).
 # evade::codegen: generator library (model -> sources, golden vectors, the reference policy prepared
-# for evaluation); evade-codegen: the command line. Links evade::model_file and CLI11 only: no
-# MuJoCo, Ceres or Eigen.
+# for evaluation, the safety filter's parameter files); evade-codegen: the command line. Links
+# evade::model_file, nlohmann_json and CLI11 only: no MuJoCo, Ceres or Eigen.
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 set(EVADE_CODEGEN_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/emit_sources.cpp
@@ -13,12 +14,14 @@ set(EVADE_CODEGEN_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/output_files.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/prepared_policy.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/quoting.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/safety_filter_params.cpp
 )
 
 add_library(evade_codegen STATIC ${EVADE_CODEGEN_SOURCES})
 add_library(evade::codegen ALIAS evade_codegen)
 target_include_directories(evade_codegen PUBLIC ${CMAKE_CURRENT_LIST_DIR}/include)
-target_link_libraries(evade_codegen PUBLIC evade::model_file evade::runtime)
+target_link_libraries(evade_codegen PUBLIC evade::model_file evade::runtime
+                                            nlohmann_json::nlohmann_json)
 evade_warnings(evade_codegen)
 
 add_executable(evade-codegen ${CMAKE_CURRENT_LIST_DIR}/tool/main.cpp)
@@ -37,7 +40,6 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang" AND EVADE_HAVE_LIBFUZZER)
   target_include_directories(fuzz_codegen PRIVATE ${CMAKE_CURRENT_LIST_DIR}/include
                                                   ${CMAKE_CURRENT_LIST_DIR}/model_file/include
                                                   ${CMAKE_CURRENT_LIST_DIR}/model_file/src)
-  find_package(nlohmann_json 3 REQUIRED)
   find_package(OpenSSL REQUIRED COMPONENTS Crypto)
   target_link_libraries(fuzz_codegen PRIVATE evade::runtime nlohmann_json::nlohmann_json
                                              OpenSSL::Crypto)

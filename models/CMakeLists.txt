@@ -9,3 +9,12 @@ evade_warnings(evade_shipped_policy)
 if(EVADE_HOST_NATIVE)
   target_compile_options(evade_shipped_policy PRIVATE -march=native)
 endif()
+
+# The same model with the predictive safety filter in controller_step() (models/safety_filter.json,
+# which equals the runtime's defaults), so every build compiles and tests the filtered variant.
+evade_add_policy(TARGET evade_shipped_policy_filtered MODEL policy.safetensors
+                 SAFETY_FILTER SAFETY_FILTER_PARAMS safety_filter.json)
+evade_warnings(evade_shipped_policy_filtered)
+if(EVADE_HOST_NATIVE)
+  target_compile_options(evade_shipped_policy_filtered PRIVATE -march=native)
+endif()

@@ -19,8 +19,8 @@ evade_add_policy(TARGET codegen_test_rich MODEL ${EVADE_TEST_RICH_MODEL})
 evade_warnings(codegen_test_rich)
 
 evade_add_test(test_codegen
-  SOURCES test_codegen.cpp test_codegen_cli.cpp test_generated_policy.cpp
-  LIBS evade::codegen evade_shipped_policy codegen_test_rich)
+  SOURCES test_codegen.cpp test_codegen_cli.cpp test_generated_policy.cpp test_codegen_filter.cpp
+  LIBS evade::codegen evade_shipped_policy evade_shipped_policy_filtered codegen_test_rich)
 target_compile_definitions(test_codegen PRIVATE EVADE_TEST_RICH_MODEL="${EVADE_TEST_RICH_MODEL}")
 add_dependencies(test_codegen evade-codegen)
 
@@ -32,12 +32,13 @@ if(EVADE_BUILD_TRAIN)
   add_dependencies(test_policy_train evade)
 endif()
 
-# Generated code of both models, compiled by g++ / clang++ / aarch64 / 32-bit Arm at every
+# Generated code of both models (and the shipped one with the safety filter), compiled by g++ / clang++ / aarch64 / 32-bit Arm at every
 # optimisation level with default contraction, must reproduce the golden bits.
 add_test(NAME codegen_bitexact_matrix
   COMMAND ${CMAKE_SOURCE_DIR}/scripts/bitexact_matrix.sh --work ${CMAKE_CURRENT_BINARY_DIR}/bitexact
           $<TARGET_PROPERTY:evade_shipped_policy,EVADE_POLICY_DIR>:evade_shipped_policy
-          $<TARGET_PROPERTY:codegen_test_rich,EVADE_POLICY_DIR>:codegen_test_rich)
+          $<TARGET_PROPERTY:codegen_test_rich,EVADE_POLICY_DIR>:codegen_test_rich
+          $<TARGET_PROPERTY:evade_shipped_policy_filtered,EVADE_POLICY_DIR>:evade_shipped_policy_filtered)
 # A missing cross compiler or qemu shows as SKIPPED (exit 77); with CI=true it fails instead.
 set_tests_properties(codegen_bitexact_matrix PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 

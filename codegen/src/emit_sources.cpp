@@ -1,6 +1,7 @@
 #include "evade/codegen/emit_sources.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "evade/codegen/hexfloat.hpp"
@@ -42,6 +43,8 @@ std::string comment_lines(const std::string& label, const std::string& text, siz
   return out + line + "\n";
 }
 
+std::string filter_comment(const EmitInput& in);
+
 // The comment block every generated file starts with.
 std::string comment_block(const EmitInput& in, const std::string& file, const std::string& what) {
   const PolicyModel& m = in.policy->model();
@@ -77,6 +80,68 @@ std::string comment_block(const EmitInput& in, const std::string& file, const st
   s += "// Arithmetic     docs/arithmetic.md: IEEE-754 binary32, every + - * / rounded, no\n";
   s += "//                contraction; bit-identical to the reference evaluator "
        "(policy_eval.hpp).\n";
+  if (in.filter) s += filter_comment(in);
+  return s;
+}
+
+// Every field of evade::SafetyFilterConfig, in its declaration order: the generated
+// safety_filter_config() sets them all, so the generated code does not depend on the runtime's
+// defaults.
+struct FilterField {
+  const char* name;
+  float SafetyFilterConfig::*real;
+  int SafetyFilterConfig::*integer;
+  const char* unit;
+};
+const FilterField kFilterFields[] = {
+    {"dt", &SafetyFilterConfig::dt, nullptr, "s"},
+    {"max_speed", &SafetyFilterConfig::max_speed, nullptr, "rad/s"},
+    {"max_accel", &SafetyFilterConfig::max_accel, nullptr, "rad/s^2"},
+    {"activation_distance", &SafetyFilterConfig::activation_distance, nullptr, "m"},
+    {"margin", &SafetyFilterConfig::margin, nullptr, "m"},
+    {"lag", &SafetyFilterConfig::lag, nullptr, "s"},
+    {"horizon_step", &SafetyFilterConfig::horizon_step, nullptr, "s"},
+    {"horizons", nullptr, &SafetyFilterConfig::horizons, ""},
+    {"escape", &SafetyFilterConfig::escape, nullptr, ""},
+    {"predictor", nullptr, &SafetyFilterConfig::predictor, ""},
+    {"fit_window", nullptr, &SafetyFilterConfig::fit_window, ""},
+    {"max_dual", &SafetyFilterConfig::max_dual, nullptr, ""},
+    {"sweeps", nullptr, &SafetyFilterConfig::sweeps, ""},
+    {"recovery_cycles", nullptr, &SafetyFilterConfig::recovery_cycles, ""},
+    {"max_obstacle_coordinate", &SafetyFilterConfig::max_obstacle_coordinate, nullptr, "m"},
+    {"max_obstacle_radius", &SafetyFilterConfig::max_obstacle_radius, nullptr, "m"},
+    {"max_obstacle_speed", &SafetyFilterConfig::max_obstacle_speed, nullptr, "m/s"},
+    {"max_turn_rate", &SafetyFilterConfig::max_turn_rate, nullptr, "rad/s"},
+};
+static_assert(sizeof(SafetyFilterConfig) == 18 * sizeof(float),
+              "SafetyFilterConfig changed: update kFilterFields");
+
+// A parameter's value for people: the shortest decimal of 6 to 9 digits that reads back as it.
+std::string filter_value_text(const SafetyFilterConfig& c, const FilterField& f) {
+  if (f.integer) return str(c.*f.integer);
+  const float v = c.*f.real;
+  char text[40];
+  for (int digits = 6; digits <= 9; ++digits) {
+    std::snprintf(text, sizeof text, "%.*g", digits, static_cast<double>(v));
+    if (std::strtof(text, nullptr) == v) break;
+  }
+  return text;
+}
+
+std::string filter_comment(const EmitInput& in) {
+  std::string params;
+  for (const FilterField& f : kFilterFields)
+    params += std::string(params.empty() ? "" : ", ") + f.name + " " +
+              filter_value_text(*in.filter, f) + (*f.unit ? std::string(" ") + f.unit : "");
+  std::string s;
+  s += "// Safety filter  controller_step() passes the policy's qdot_cmd through\n";
+  s += "//                evade::safety_filter_step (runtime safety_filter.hpp, "
+       "docs/safety_filter.md)\n";
+  s += "//                and outputs the filtered command; parameters from " +
+       (in.filter_params.empty() ? std::string("the runtime's defaults")
+                                 : "\"" + cpp_string_body(in.filter_params) + "\"") +
+       ":\n";
+  s += comment_lines("               ", params);
   return s;
 }
 
@@ -134,6 +199,26 @@ void append_panel_weights(std::string* s, const std::string& name, const std::st
   *s += "};\n";
 }
 
+// The parameters as a constexpr function of hexfloat literals (exact, no static constructor).
+std::string emit_filter_config(const SafetyFilterConfig& c) {
+  std::string s;
+  s += "// The safety filter's parameters (evade::SafetyFilterConfig; see the comment block "
+       "above).\n";
+  s += "constexpr evade::SafetyFilterConfig safety_filter_config() noexcept {\n";
+  s += "  evade::SafetyFilterConfig c{};\n";
+  for (const FilterField& f : kFilterFields) {
+    const std::string value = f.integer ? str(c.*f.integer) : hexfloat_literal(c.*f.real);
+    std::string line = "  c." + std::string(f.name) + " = " + value + ";";
+    if (f.real)
+      line += std::string(line.size() < 48 ? 48 - line.size() : 1, ' ') + "// " +
+              filter_value_text(c, f) + (*f.unit ? std::string(" ") + f.unit : "");
+    s += line + "\n";
+  }
+  s += "  return c;\n";
+  s += "}\n\n";
+  return s;
+}
+
 std::string emit_header(const EmitInput& in) {
   const PolicyModel& m = in.policy->model();
   const std::string& n = in.name;
@@ -145,8 +230,9 @@ std::string emit_header(const EmitInput& in) {
 #pragma once
 
 #include "evade/runtime/observation.hpp"
-
 )";
+  if (in.filter) s += "#include \"evade/runtime/safety_filter.hpp\"\n";
+  s += "\n";
   s += "namespace " + n + " {\n\n";
   s += "constexpr char kModelFile[] = \"" + cpp_string_body(in.model_file) + "\";\n";
   s += "constexpr char kContentHash[] = \"" + in.content_hash + "\";\n";
@@ -162,6 +248,7 @@ std::string emit_header(const EmitInput& in) {
   s += "constexpr bool kHasObsNorm = " + std::string(m.has_obs_norm ? "true" : "false") + ";\n";
   s += "constexpr float kActionScale = " + hexfloat_literal(static_cast<float>(m.action_scale)) +
        ";  // rad/s per unit action\n\n";
+  if (in.filter) s += emit_filter_config(*in.filter);
   s += "// Working memory of one policy() call.\n";
   s += "struct Scratch {\n";
   s += "  float input[kObsDim];  // the network input (normalised observation)\n";
@@ -176,7 +263,14 @@ struct State {
   float obs[kObsDim];         // observation of the last step
   float action[kActDim];      // action of the last step, in [-1, 1]
   Scratch scratch;
-};
+)";
+  if (in.filter)
+    s +=
+        R"(  float qdot_policy[kActDim];            // the policy's command of the last step [rad/s]
+  evade::SafetyFilterState filter;       // the safety filter's state
+  evade::SafetyFilterOutput filter_out;  // the filter's output of the last step (command, flags)
+)";
+  s += R"(};
 
 // Clears the state for a new episode.
 void reset(State* state) noexcept;
@@ -188,7 +282,14 @@ void policy(const float obs[kObsDim], float action[kActDim]) noexcept;
 void policy(const float obs[kObsDim], float action[kActDim], Scratch* scratch) noexcept;
 
 // One 100 Hz cycle: raw inputs -> observation (the runtime's UR5e kinematics and observation
-// builder) -> policy -> qdot_cmd[j] = action[j] * kActionScale [rad/s].
+// builder) -> policy -> qdot_cmd[j] = action[j] * kActionScale [rad/s])";
+  s += in.filter ? R"(
+// -> evade::safety_filter_step(safety_filter_config(), ...) -> qdot_cmd = the filtered command.
+// The filter sees the same raw inputs; its output is always finite (a NaN input: a ramp to a stop).
+void controller_step(const evade::RawInputs& in, State* state, float qdot_cmd[kActDim]) noexcept;
+
+)"
+                 : R"(.
 void controller_step(const evade::RawInputs& in, State* state, float qdot_cmd[kActDim]) noexcept;
 
 )";
@@ -275,10 +376,22 @@ std::string emit_source(const EmitInput& in) {
        ", kActDim, false>(kMuWeights, kMuBias, x, y);\n";
   s += "}\n\n";
 
+  if (in.filter) {
+    s +=
+        "static_assert(kActDim == evade::ur5e::kNumJoints, \"the safety filter commands the UR5e's "
+        "joints\");\n";
+    s += "// Constant-initialised (constexpr): read-only data, no static constructor.\n";
+    s += "static constexpr evade::SafetyFilterConfig kSafetyFilter = safety_filter_config();\n\n";
+  }
   s += "void reset(State* state) noexcept {\n";
   s += "  evade::obs_state_reset(&state->obs_state);\n";
   s += "  for (int i = 0; i < kObsDim; ++i) state->obs[i] = 0.0f;\n";
   s += "  for (int j = 0; j < kActDim; ++j) state->action[j] = 0.0f;\n";
+  if (in.filter) {
+    s += "  for (int j = 0; j < kActDim; ++j) state->qdot_policy[j] = 0.0f;\n";
+    s += "  evade::safety_filter_reset(&state->filter, kSafetyFilter);\n";
+    s += "  state->filter_out = evade::SafetyFilterOutput{};\n";
+  }
   s += "}\n\n";
 
   s +=
@@ -317,7 +430,21 @@ std::string emit_source(const EmitInput& in) {
   s += "  evade::build_observation(kObsLayout, in, &state->obs_state, state->obs, &state->fk);\n";
   s += "  policy(state->obs, state->action, &state->scratch);\n";
   s += "  evade::obs_state_record_action(&state->obs_state, state->action);\n";
-  s += "  for (int j = 0; j < kActDim; ++j) qdot_cmd[j] = state->action[j] * kActionScale;\n";
+  if (in.filter) {
+    s += "  for (int j = 0; j < kActDim; ++j) state->qdot_policy[j] = state->action[j] * "
+         "kActionScale;\n";
+    s += "  // The filter changes the policy's command as little as keeps the arm clear of the "
+         "predicted\n";
+    s += "  // obstacle (or braking); a NaN command or input gives a finite ramp to a stop.\n";
+    s += "  evade::SafetyFilterInputs filter_in;\n";
+    s += "  filter_in.raw = in;\n";
+    s += "  filter_in.qdot_nominal = state->qdot_policy;\n";
+    s += "  state->filter_out = evade::safety_filter_step(kSafetyFilter, &state->filter, "
+         "filter_in);\n";
+    s += "  for (int j = 0; j < kActDim; ++j) qdot_cmd[j] = state->filter_out.qdot[j];\n";
+  } else {
+    s += "  for (int j = 0; j < kActDim; ++j) qdot_cmd[j] = state->action[j] * kActionScale;\n";
+  }
   s += "}\n\n";
   s += "}  // namespace " + n + "\n";
   return s;
@@ -332,6 +459,56 @@ void append_bits_rows(std::string* s, const std::vector<float>& values, const st
   }
   *s += last ? "}" : "},";
   *s += "  // " + comment + "\n";
+}
+
+void append_flag_rows(std::string* s, const std::vector<uint32_t>& flags) {
+  for (size_t k = 0; k < flags.size(); k += kValuesPerLine) {
+    *s += "    ";
+    for (size_t i = k; i < flags.size() && i < k + kValuesPerLine; ++i) {
+      char text[16];
+      std::snprintf(text, sizeof text, "0x%03xu", static_cast<unsigned>(flags[i]));
+      *s += text;
+      *s += i + 1 < flags.size() ? (i + 1 < k + kValuesPerLine ? ", " : ",") : "";
+    }
+    *s += "\n";
+  }
+}
+
+// With the safety filter: its flags on the step sequence and the approach sequence.
+void emit_golden_filter(const GoldenSet& g, std::string* out) {
+  std::string& s = *out;
+  long acted = 0, stops = 0;
+  for (const uint32_t f : g.approach_filter_flags) {
+    acted += (f & kSfActed) != 0 && (f & kSfStop) == 0;
+    stops += (f & kSfStop) != 0;
+  }
+  s += "// controller_step(): expected safety filter flags (evade::SafetyFilterFlag bits).\n";
+  s += "inline constexpr uint32_t kStepFilterFlags[kNumSteps] = {\n";
+  append_flag_rows(&s, g.step_filter_flags);
+  s += "};\n\n";
+  s += "// The approach sequence, from reset(): the arm follows the commands (q += qdot_cmd * dt), "
+       "an\n";
+  s += "// obstacle flies at the flange at 1.5 m/s; one cycle with a NaN obstacle centre. The "
+       "filter\n";
+  s += "// changes the command on " + str(acted) + " of its cycles (QP) and stops on " +
+       str(stops) + ".\n";
+  s += "constexpr int kNumApproachSteps = " + str(static_cast<long>(g.approach_inputs.size())) +
+       ";\n";
+  s += "inline constexpr uint32_t kApproachInputs[kNumApproachSteps][kRawInputFloats] = {\n";
+  for (size_t k = 0; k < g.approach_inputs.size(); ++k) {
+    const float* f = &g.approach_inputs[k].q[0];
+    append_bits_rows(&s, std::vector<float>(f, f + kRawInputFloats),
+                     "step " + str(static_cast<long>(k)), k + 1 == g.approach_inputs.size());
+  }
+  s += "};\n\n";
+  s += "inline constexpr uint32_t kApproachQdot[kNumApproachSteps][kActDim] = {\n";
+  for (size_t k = 0; k < g.approach_qdot.size(); ++k)
+    append_bits_rows(&s, g.approach_qdot[k], "step " + str(static_cast<long>(k)),
+                     k + 1 == g.approach_qdot.size());
+  s += "};\n\n";
+  s += "inline constexpr uint32_t kApproachFilterFlags[kNumApproachSteps] = {\n";
+  append_flag_rows(&s, g.approach_filter_flags);
+  s += "};\n\n";
 }
 
 std::string emit_golden(const EmitInput& in) {
@@ -381,6 +558,7 @@ std::string emit_golden(const EmitInput& in) {
     append_bits_rows(&s, g.step_qdot[k], "step " + str(static_cast<long>(k)),
                      k + 1 == g.step_qdot.size());
   s += "};\n\n";
+  if (g.has_filter) emit_golden_filter(g, &s);
   s += R"(inline uint32_t bits_of(float value) noexcept {
   uint32_t bits;
   std::memcpy(&bits, &value, sizeof bits);
@@ -422,7 +600,24 @@ inline CheckResult check_all() noexcept {
     controller_step(step_input(k), &state, qdot);
     for (int j = 0; j < kActDim; ++j, ++r.compared)
       if (bits_of(qdot[j]) != kStepQdot[k][j]) ++r.mismatches;
+)";
+  if (g.has_filter)
+    s += R"(    ++r.compared;
+    if (state.filter_out.flags != kStepFilterFlags[k]) ++r.mismatches;
   }
+  // The approach sequence, from reset(): the filter acts.
+  reset(&state);
+  for (int k = 0; k < kNumApproachSteps; ++k) {
+    evade::RawInputs in;
+    std::memcpy(&in, kApproachInputs[k], sizeof in);
+    float qdot[kActDim];
+    controller_step(in, &state, qdot);
+    for (int j = 0; j < kActDim; ++j, ++r.compared)
+      if (bits_of(qdot[j]) != kApproachQdot[k][j]) ++r.mismatches;
+    ++r.compared;
+    if (state.filter_out.flags != kApproachFilterFlags[k]) ++r.mismatches;
+)";
+  s += R"(  }
   return r;
 }
 

@@ -9,6 +9,7 @@
 #include "evade/codegen/identifier.hpp"
 #include "evade/codegen/output_files.hpp"
 #include "evade/codegen/prepared_policy.hpp"
+#include "evade/codegen/safety_filter_params.hpp"
 #include "evade/model_file/content_hash.hpp"
 #include "evade/model_file/policy_model.hpp"
 
@@ -63,12 +64,18 @@ std::string base_name(const std::string& path) {
 
 GeneratedSources generate_sources(const SafetensorsFile& file, const std::string& source,
                                   const std::string& model_file_name, const std::string& name,
-                                  const std::vector<std::string>& command) {
+                                  const std::vector<std::string>& command,
+                                  const SafetyFilterConfig* filter,
+                                  const std::string& filter_params) {
   check_name(name);
   const PolicyModel model = policy_from_safetensors(file, source);
   check_size(model, source);
+  if (filter && model.act_dim != ur5e::kNumJoints)
+    throw CodegenError(source + ": --safety-filter needs " + std::to_string(ur5e::kNumJoints) +
+                       " actions (the UR5e's joints), the model has " +
+                       std::to_string(model.act_dim));
   const PreparedPolicy prepared(model);
-  const GoldenSet golden = make_golden_set(prepared);
+  const GoldenSet golden = make_golden_set(prepared, filter);
   EmitInput input;
   input.name = name;
   input.model_file = model_file_name;
@@ -77,15 +84,26 @@ GeneratedSources generate_sources(const SafetensorsFile& file, const std::string
   input.command = command;
   input.policy = &prepared;
   input.golden = &golden;
+  input.filter = filter;
+  input.filter_params = filter_params;
   return emit_sources(input);
 }
 
 std::vector<std::string> run_codegen(const CodegenOptions& options) {
   check_name(options.name);
   check_out_dir(options.out_dir);
+  if (!options.safety_filter_params.empty() && !options.safety_filter)
+    throw CodegenError("--safety-filter-params needs --safety-filter");
+  SafetyFilterConfig filter;  // defaults = models/safety_filter.json
+  std::string filter_params;  // "" = the defaults
+  if (!options.safety_filter_params.empty()) {
+    filter = load_safety_filter_param_file(options.safety_filter_params);
+    filter_params = base_name(options.safety_filter_params);
+  }
   const SafetensorsFile file = read_safetensors(options.model_path);
-  const GeneratedSources sources = generate_sources(
-      file, options.model_path, base_name(options.model_path), options.name, options.command);
+  const GeneratedSources sources =
+      generate_sources(file, options.model_path, base_name(options.model_path), options.name,
+                       options.command, options.safety_filter ? &filter : nullptr, filter_params);
   const std::string stem = options.out_dir + "/" + options.name;
   const std::vector<std::pair<std::string, std::string>> files = {
       {stem + ".hpp", sources.header},

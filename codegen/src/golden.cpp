@@ -57,25 +57,110 @@ std::vector<RawInputs> golden_step_inputs() {
   return steps;
 }
 
-GoldenSet make_golden_set(const PreparedPolicy& policy) {
+namespace {
+
+// The reference of a generated controller_step(): the policy, then (with a filter) the filter on
+// its command, as FilterController does for `evade eval --controller policy+filter:`.
+class ReferenceStep {
+ public:
+  ReferenceStep(const PreparedPolicy& policy, const SafetyFilterConfig* filter)
+      : policy_(policy), filter_(filter), scratch_(static_cast<size_t>(policy.scratch_floats())) {
+    obs_state_reset(&state_);
+    if (filter_) safety_filter_reset(&filter_state_, *filter_);
+  }
+
+  // Returns the command; obs gets the observation, *flags the filter's flags (0 without one).
+  std::vector<float> step(const RawInputs& in, std::vector<float>* obs, uint32_t* flags) {
+    const PolicyView& view = policy_.view();
+    obs->assign(static_cast<size_t>(view.obs_dim), 0.0f);
+    std::vector<float> qdot(static_cast<size_t>(view.act_dim));
+    FkResult<float> fk;
+    policy_controller_step(view, in, &state_, obs->data(), &fk, scratch_.data(), qdot.data());
+    *flags = 0;
+    if (filter_) {
+      SafetyFilterInputs fi;
+      fi.raw = in;
+      fi.qdot_nominal = qdot.data();
+      const SafetyFilterOutput out = safety_filter_step(*filter_, &filter_state_, fi);
+      for (int j = 0; j < view.act_dim; ++j) qdot[static_cast<size_t>(j)] = out.qdot[j];
+      *flags = out.flags;
+    }
+    return qdot;
+  }
+
+ private:
+  const PreparedPolicy& policy_;
+  const SafetyFilterConfig* filter_;
+  std::vector<float> scratch_;
+  ObsState state_;
+  SafetyFilterState filter_state_;
+};
+
+// The approach sequence, closed loop: its joint angles follow the reference's commands.
+void add_approach_sequence(const PreparedPolicy& policy, const SafetyFilterConfig& filter,
+                           GoldenSet* g) {
+  SplitMix64 rng(kGoldenSeed ^ 0x415050524f4143ull);  // "APPROAC"
+  float q[ur5e::kNumJoints];
+  for (int j = 0; j < ur5e::kNumJoints; ++j)
+    q[j] = static_cast<float>(spec::kStartPose[j] + rng.uniform(-0.05, 0.05));
+  FkResult<float> fk;
+  forward_kinematics(q, &fk);
+  const Vec3<float> aim = fk.points[ur5e::kNumReferencePoints - 1];
+  // Start 0.5 m from the aim point in a random direction, fly through it at 1.5 m/s.
+  double dir[3], len = 0.0;
+  for (double& d : dir) {
+    d = rng.uniform(-1.0, 1.0);
+    len += d * d;
+  }
+  len = std::sqrt(len);
+  const double aim_d[3] = {aim.x, aim.y, aim.z};
+  double target[3];
+  for (int a = 0; a < 3; ++a) target[a] = rng.uniform(spec::kZoneLo[a], spec::kZoneHi[a]);
+  const double radius = spec::kObstacleRadiusMax;
+  ReferenceStep ref(policy, &filter);
+  for (int k = 0; k < kGoldenApproachSteps; ++k) {
+    RawInputs in;
+    for (int j = 0; j < ur5e::kNumJoints; ++j) in.q[j] = q[j];
+    const double s = 0.5 - 1.5 * spec::kControlDt * k;  // distance along dir [m]
+    for (int a = 0; a < 3; ++a) {
+      in.target[a] = static_cast<float>(target[a]);
+      in.obstacle_centre[a] =
+          static_cast<float>(aim_d[a] + s * dir[a] / len + rng.uniform(-0.002, 0.002));
+    }
+    in.obstacle_radius = static_cast<float>(radius);
+    if (k == 56) in.obstacle_centre[1] = std::numeric_limits<float>::quiet_NaN();
+    std::vector<float> obs;
+    uint32_t flags = 0;
+    const std::vector<float> qdot = ref.step(in, &obs, &flags);
+    g->approach_inputs.push_back(in);
+    g->approach_qdot.push_back(qdot);
+    g->approach_filter_flags.push_back(flags);
+    for (int j = 0; j < ur5e::kNumJoints; ++j)
+      q[j] = q[j] + qdot[static_cast<size_t>(j)] * static_cast<float>(spec::kControlDt);
+  }
+}
+
+}  // namespace
+
+GoldenSet make_golden_set(const PreparedPolicy& policy, const SafetyFilterConfig* filter) {
   const PolicyView& view = policy.view();
   const int n = view.obs_dim;
   GoldenSet g;
+  g.has_filter = filter != nullptr;
 
   // Controller steps first: their observations are realistic network inputs.
   g.step_inputs = golden_step_inputs();
   std::vector<std::vector<float>> realistic;
-  ObsState state;
-  obs_state_reset(&state);
   std::vector<float> scratch(static_cast<size_t>(policy.scratch_floats()));
+  ReferenceStep ref(policy, filter);
   for (size_t k = 0; k < g.step_inputs.size(); ++k) {
-    std::vector<float> obs(static_cast<size_t>(n)), qdot(static_cast<size_t>(view.act_dim));
-    FkResult<float> fk;
-    policy_controller_step(view, g.step_inputs[k], &state, obs.data(), &fk, scratch.data(),
-                           qdot.data());
-    g.step_qdot.push_back(qdot);
+    std::vector<float> obs;
+    uint32_t flags = 0;
+    g.step_qdot.push_back(ref.step(g.step_inputs[k], &obs, &flags));
+    if (filter) g.step_filter_flags.push_back(flags);
     if (k % 10 == 9) realistic.push_back(obs);
   }
+  if (filter) add_approach_sequence(policy, *filter, &g);
 
   SplitMix64 rng(kGoldenSeed);
   std::vector<std::vector<float>>& cases = g.policy_obs;

@@ -1,5 +1,6 @@
 // evade-codegen: turns a policy model file into fixed-size, heap-free, bit-exact C++.
-//   evade-codegen MODEL.safetensors --name NAME --out DIR
+//   evade-codegen MODEL.safetensors --name NAME --out DIR [--safety-filter [--safety-filter-params
+//   P]]
 // writes DIR/NAME.hpp, DIR/NAME.cpp and DIR/NAME_golden.hpp (docs/codegen.md). Any error (bad
 // arguments, a refused model file, an unwritable directory) prints "evade-codegen: error: ..."
 // and exits with status 2, leaving no output file behind.
@@ -21,6 +22,12 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--out", options.out_dir, "Existing directory to write the files into")
       ->required();
+  app.add_flag("--safety-filter", options.safety_filter,
+               "controller_step() passes the policy's command through the predictive safety "
+               "filter (docs/safety_filter.md)");
+  app.add_option("--safety-filter-params", options.safety_filter_params,
+                 "The filter's parameter file (JSON, as models/safety_filter.json); default: "
+                 "the runtime's defaults, which equal models/safety_filter.json");
   app.set_version_flag("--version", std::string("evade-codegen ") + evade::kGeneratorVersion);
   options.command.assign(argv, argv + argc);
   options.command[0] = "evade-codegen";

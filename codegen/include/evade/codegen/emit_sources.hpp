@@ -8,6 +8,7 @@
 
 #include "evade/codegen/golden.hpp"
 #include "evade/codegen/prepared_policy.hpp"
+#include "evade/runtime/safety_filter.hpp"
 
 namespace evade {
 
@@ -22,6 +23,10 @@ struct EmitInput {
   std::vector<std::string> command;  // the command line that regenerates the files (argv)
   const PreparedPolicy* policy = nullptr;
   const GoldenSet* golden = nullptr;
+  // --safety-filter: controller_step() runs the filter with these parameters (nullptr: no filter,
+  // and the files are exactly those of a generator without the option).
+  const SafetyFilterConfig* filter = nullptr;
+  std::string filter_params;  // their file name for the comment block, "" = the defaults
 };
 
 struct GeneratedSources {

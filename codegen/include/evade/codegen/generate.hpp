@@ -25,16 +25,23 @@ struct CodegenOptions {
   std::string name;
   std::string out_dir;
   std::vector<std::string> command;  // argv, for the "regenerate with" comment
+  bool safety_filter = false;        // --safety-filter: controller_step() runs the filter
+  std::string safety_filter_params;  // --safety-filter-params FILE ("" = SafetyFilterConfig{})
 };
 
 // Validates the name and the parsed file (source names it in messages) and returns the sources.
+// With filter != nullptr, controller_step() runs the safety filter with it (filter_params: the
+// parameter file's name for the comment block, "" = the runtime's defaults).
 GeneratedSources generate_sources(const SafetensorsFile& file, const std::string& source,
                                   const std::string& model_file_name, const std::string& name,
-                                  const std::vector<std::string>& command);
+                                  const std::vector<std::string>& command,
+                                  const SafetyFilterConfig* filter = nullptr,
+                                  const std::string& filter_params = "");
 
 // Everything evade-codegen does: checks, reads, generates, and writes the three files into
-// out_dir all or nothing. Returns their paths. Throws CodegenError, ModelFileError or
-// OutputFileError; nothing is written then.
+// out_dir all or nothing. Returns their paths. Throws CodegenError, ModelFileError,
+// OutputFileError or (a bad --safety-filter-params file, naming file and key)
+// std::invalid_argument; nothing is written then.
 std::vector<std::string> run_codegen(const CodegenOptions& options);
 
 }  // namespace evade

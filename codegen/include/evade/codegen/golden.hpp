@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "evade/codegen/prepared_policy.hpp"
+#include "evade/runtime/safety_filter.hpp"
 
 namespace evade {
 
@@ -19,6 +20,14 @@ struct GoldenSet {
   // controller_step(): a sequence from reset(), raw inputs and qdot commands per step.
   std::vector<RawInputs> step_inputs;
   std::vector<std::vector<float>> step_qdot;
+  // With a safety filter (controller_step = policy, then safety_filter_step): step_qdot is the
+  // filtered command, step_filter_flags the filter's flags; and a second sequence from reset(),
+  // an obstacle flying at the arm, on which the filter acts (its QP runs).
+  bool has_filter = false;
+  std::vector<uint32_t> step_filter_flags;
+  std::vector<RawInputs> approach_inputs;
+  std::vector<std::vector<float>> approach_qdot;
+  std::vector<uint32_t> approach_filter_flags;
 };
 
 // Cases: zeros; realistic observations (from the step sequence); uniform in [-1, 1) and [-4, 4);
@@ -26,7 +35,15 @@ struct GoldenSet {
 // The step sequence (kGoldenSteps) moves the arm and the obstacle smoothly, so the rich layout's
 // velocity estimate and previous action are exercised; its last step has a NaN joint angle.
 constexpr int kGoldenSteps = 40;
-GoldenSet make_golden_set(const PreparedPolicy& policy);
+// With filter != nullptr the step outputs are those of the policy followed by the filter, and the
+// approach sequence (kGoldenApproachSteps) is added.
+GoldenSet make_golden_set(const PreparedPolicy& policy, const SafetyFilterConfig* filter = nullptr);
+
+// The approach sequence: the arm at the start pose follows the filtered commands (q += qdot dt, as
+// the robot would), an obstacle starts ~0.5 m from the flange and flies at it at 1.5 m/s; one
+// cycle with a NaN obstacle centre at step 56: the policy's commands are NaN from then on (its
+// previous action is NaN until reset()), so the filter ramps the arm to a stop to the end.
+constexpr int kGoldenApproachSteps = 72;
 
 // The raw inputs of the golden step sequence (the same for every model).
 std::vector<RawInputs> golden_step_inputs();

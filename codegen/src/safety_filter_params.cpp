@@ -1,0 +1,113 @@
+#include "evade/codegen/safety_filter_params.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace evade {
+
+const SafetyFilterParamInfo kSafetyFilterParamInfo[kSafetyFilterNumParams] = {
+    {"activation_distance", 0.0, 1.0, "m", &SafetyFilterConfig::activation_distance, nullptr},
+    {"margin", 0.0, 0.2, "m", &SafetyFilterConfig::margin, nullptr},
+    {"lag", 0.0, 0.05, "s", &SafetyFilterConfig::lag, nullptr},
+    {"horizon_step", 0.005, 0.05, "s", &SafetyFilterConfig::horizon_step, nullptr},
+    {"horizons", 1, kSafetyFilterMaxHorizons, "predictions", nullptr,
+     &SafetyFilterConfig::horizons},
+    {"escape", 0.0, 1.0, "(share of the full escape acceleration)", &SafetyFilterConfig::escape,
+     nullptr},
+    {"predictor", 0, 1, "(0 constant velocity, 1 constant turn rate)", nullptr,
+     &SafetyFilterConfig::predictor},
+    {"fit_window", kSafetyFilterMinFitWindow, kVelocityWindow, "samples", nullptr,
+     &SafetyFilterConfig::fit_window},
+    {"max_turn_rate", 0.0, 200.0, "rad/s", &SafetyFilterConfig::max_turn_rate, nullptr},
+    {"max_obstacle_speed", 0.1, 100.0, "m/s", &SafetyFilterConfig::max_obstacle_speed, nullptr},
+    {"max_dual", 1e-3, 1e6, "(rad/s)/(m/rad)", &SafetyFilterConfig::max_dual, nullptr},
+    {"sweeps", 1, kSafetyFilterMaxSweeps, "sweeps", nullptr, &SafetyFilterConfig::sweeps},
+    {"recovery_cycles", 0, 100, "cycles", nullptr, &SafetyFilterConfig::recovery_cycles},
+};
+
+namespace {
+
+std::string number_text(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+SafetyFilterConfig safety_filter_params_from_json(const nlohmann::json& params,
+                                                  const std::string& where) {
+  const std::string prefix = where + ": ";
+  if (!params.is_object())
+    throw std::invalid_argument(prefix + "\"params\" must be an object, got " + params.dump());
+  for (auto it = params.begin(); it != params.end(); ++it) {
+    bool known = false;
+    for (const SafetyFilterParamInfo& info : kSafetyFilterParamInfo)
+      known = known || it.key() == info.name;
+    if (!known) {
+      std::string names;
+      for (const SafetyFilterParamInfo& info : kSafetyFilterParamInfo)
+        names += (names.empty() ? "" : ", ") + std::string(info.name);
+      throw std::invalid_argument(prefix + "unknown key params." + it.key() + " (known: " + names +
+                                  ")");
+    }
+  }
+  SafetyFilterConfig c;
+  for (int i = 0; i < kSafetyFilterNumParams; ++i) {
+    const SafetyFilterParamInfo& info = kSafetyFilterParamInfo[i];
+    const std::string key = std::string("params.") + info.name;
+    if (!params.contains(info.name)) throw std::invalid_argument(prefix + "missing key " + key);
+    const nlohmann::json& v = params.at(info.name);
+    if (!v.is_number())
+      throw std::invalid_argument(prefix + key + " must be a number, got " + v.dump());
+    const double x = v.get<double>();
+    if (!std::isfinite(x) || x < info.lower || x > info.upper)
+      throw std::invalid_argument(prefix + key + " = " + number_text(x) +
+                                  " is outside the admissible range [" + number_text(info.lower) +
+                                  ", " + number_text(info.upper) + "] " + info.unit);
+    if (info.integer && x != std::floor(x))
+      throw std::invalid_argument(prefix + key + " = " + number_text(x) + " must be an integer");
+    if (info.integer) {
+      c.*info.integer = static_cast<int>(x);
+    } else {
+      c.*info.real = static_cast<float>(x);
+    }
+  }
+  return c;
+}
+
+SafetyFilterConfig load_safety_filter_param_file(const std::string& path) {
+  const std::string where = "safety filter params '" + path + "'";
+  std::ifstream f(path);
+  if (!f) throw std::invalid_argument(where + ": cannot open the file");
+  std::stringstream text;
+  text << f.rdbuf();
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text.str());
+  } catch (const nlohmann::json::exception& e) {  // parse errors, number overflow
+    throw std::invalid_argument(where + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!doc.is_object())
+    throw std::invalid_argument(where + ": the top level must be a JSON object");
+  if (!doc.contains("params")) throw std::invalid_argument(where + ": missing key params");
+  return safety_filter_params_from_json(doc.at("params"), where);
+}
+
+nlohmann::json safety_filter_params_to_json(const SafetyFilterConfig& c) {
+  nlohmann::json j = nlohmann::json::object();
+  for (int i = 0; i < kSafetyFilterNumParams; ++i) {
+    const SafetyFilterParamInfo& info = kSafetyFilterParamInfo[i];
+    if (info.integer) {
+      j[info.name] = c.*info.integer;
+    } else {
+      j[info.name] = static_cast<double>(c.*info.real);
+    }
+  }
+  return j;
+}
+
+}  // namespace evade
