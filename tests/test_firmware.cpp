@@ -348,3 +348,68 @@ TEST(Firmware, ResetAfterAnInputFaultClearsThePolicyHistory) {
 }
 
 }  // namespace
+
+// The safety filter (FirmwareConfig::filter) is off by default: the supervisor gets the policy's
+// own command and the cycle output says so.
+TEST(FirmwareFilter, OffByDefault) {
+  Rig rig;
+  EXPECT_FALSE(rig.config.filter.enabled);
+  for (int k = 0; k < 5; ++k) {
+    const CycleOutput& out = rig.cycle();
+    EXPECT_FALSE(out.filtered);
+    EXPECT_EQ(out.filter_flags, 0u);
+    EXPECT_EQ(std::memcmp(out.filter_qdot, out.policy_qdot, sizeof out.filter_qdot), 0);
+  }
+}
+
+// Enabled, with an obstacle flying at the flange: the filter changes the policy's command and
+// the supervisor limits what it is given; the commands stay safe.
+TEST(FirmwareFilter, ActsBetweenThePolicyAndTheSupervisor) {
+  Rig rig;
+  rig.config.filter.enabled = true;
+  firmware_reset(rig.config, rig.state.get());
+  FkResult<float> fk;
+  forward_kinematics(rig.hal.in.joints.q, &fk);
+  const Vec3<float> flange = fk.frame[kJ].p;
+  int acted = 0;
+  for (int k = 0; k < 40; ++k) {
+    const float s = 0.5f - 0.02f * static_cast<float>(k);  // 2 m/s along x
+    const CycleOutput& out = rig.cycle([&](CycleInputs* in) {
+      in->obstacle.centre[0] = flange.x + s;
+      in->obstacle.centre[1] = flange.y;
+      in->obstacle.centre[2] = flange.z;
+    });
+    EXPECT_TRUE(out.filtered);
+    if ((out.filter_flags & kSfActed) && !(out.filter_flags & kSfStop)) {
+      ++acted;
+      EXPECT_NE(std::memcmp(out.filter_qdot, out.policy_qdot, sizeof out.filter_qdot), 0) << k;
+    }
+    for (int j = 0; j < kJ; ++j) EXPECT_TRUE(std::isfinite(out.filter_qdot[j]));
+  }
+  EXPECT_GT(acted, 0);
+  expect_safe(rig.hal, "filter");
+}
+
+TEST(FirmwareFilter, RandomGarbageInputsNeverGiveAnUnsafeCommand) {
+  Rig rig;
+  rig.config.filter.enabled = true;
+  firmware_reset(rig.config, rig.state.get());
+  std::mt19937 rng(8);
+  std::uniform_int_distribution<uint32_t> bits;
+  std::uniform_int_distribution<int> pick(0, 3);
+  for (int k = 0; k < 2000; ++k) {
+    const CycleOutput& out = rig.cycle([&](CycleInputs* in) {
+      float* fields[] = {&in->joints.q[0],        &in->joints.q[1],        &in->joints.q[2],
+                         &in->joints.q[3],        &in->joints.q[4],        &in->joints.q[5],
+                         &in->obstacle.centre[0], &in->obstacle.centre[1], &in->obstacle.centre[2],
+                         &in->obstacle.radius};
+      for (float* f : fields) {
+        if (pick(rng) != 0) continue;
+        const uint32_t b = bits(rng);
+        std::memcpy(f, &b, sizeof b);
+      }
+    });
+    for (int j = 0; j < kJ; ++j) ASSERT_TRUE(std::isfinite(out.filter_qdot[j])) << k;
+  }
+  expect_safe(rig.hal, "filter garbage");
+}

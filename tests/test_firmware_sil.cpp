@@ -34,16 +34,22 @@ CommandResult run(const std::string& args) {
 }
 
 // Evaluates firmware:ARGS and policy+apf:ARGS on `dataset`; every episode must be identical.
+// With fw_extra (the firmware's filter option) the reference is supervised:policy+filter:ARGS.
 void expect_same_episodes(const std::string& args, Dataset dataset, int episodes,
-                          long long* apf_cycles) {
+                          long long* apf_cycles, const std::string& fw_extra = "") {
   EvalOptions o;
   o.dataset = dataset;
   o.seeds = 1;
   o.episodes = episodes;
   o.threads = 2;
-  const EvalReport fw = evaluate(make_controller_factory("firmware:" + args), o, model());
+  const EvalReport fw =
+      evaluate(make_controller_factory("firmware:" + args + fw_extra), o, model());
   SupervisedSpec spec;
-  ASSERT_TRUE(parse_supervised_spec("policy+apf:" + args, &spec));
+  if (fw_extra.empty()) {
+    ASSERT_TRUE(parse_supervised_spec("policy+apf:" + args, &spec));
+  } else {
+    ASSERT_TRUE(parse_supervised_spec("supervised:policy+filter:" + args, &spec));
+  }
   auto usage = std::make_shared<SupervisorUsage>();
   const EvalReport ref = evaluate(make_supervised_factory(spec, usage), o, model());
   *apf_cycles += usage->source[static_cast<int>(SupervisorSource::kApf)].load();
@@ -72,6 +78,31 @@ TEST(FirmwareSil, EpisodesEqualPolicyPlusApfWithClearanceRule) {
 TEST(FirmwareSil, EpisodesEqualPolicyPlusApfWithDefaults) {
   long long apf_cycles = 0;
   expect_same_episodes(kModel + "," + kApf, Dataset::k2d, 4, &apf_cycles);
+}
+
+// The safety filter between the policy and the supervisor: the host's composition of the same
+// runtime code, supervised:policy+filter:, episode by episode (default parameters, and the file
+// models/safety_filter.json that equals them).
+TEST(FirmwareSil, WithTheFilterEpisodesEqualSupervisedPolicyPlusFilter) {
+  long long apf_cycles = 0;
+  const std::string filter_file = std::string(EVADE_SOURCE_DIR) + "/models/safety_filter.json";
+  for (Dataset d : {Dataset::k1d, Dataset::k2d, Dataset::k3d}) {
+    SCOPED_TRACE(dataset_name(d));
+    expect_same_episodes(kModel + "," + kApf + ",clearance=0.1,hold=5", d, 3, &apf_cycles,
+                         ",filter");
+  }
+  expect_same_episodes(kModel + "," + kApf, Dataset::k2d, 3, &apf_cycles, ",filter=" + filter_file);
+}
+
+TEST(FirmwareSil, FilterOptionErrors) {
+  CommandResult r = run("eval --controller firmware:" + kModel + "," + kApf +
+                        ",filter=/nonexistent/filter.json --dataset 2d --seeds 1 --episodes 1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("/nonexistent/filter.json"), std::string::npos) << r.out;
+  r = run("eval --controller firmware:" + kModel + "," + kApf +
+          ",filter,filter --dataset 2d --seeds 1 --episodes 1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("filter given twice"), std::string::npos) << r.out;
 }
 
 TEST(FirmwareSil, KeepsCycleStatisticsAndReasons) {

@@ -1,5 +1,5 @@
 // evade-firmware-replay: the on-target checks (replay.hpp) run on the host. Prints the same
-// golden and replay lines as the Cortex-M7 image; exit 0 only if every output matched.
+// golden, replay and filter lines as the Cortex-M7 image; exit 0 only if every output matched.
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -22,7 +22,7 @@ int main() {
   using namespace evade::firmware;
   auto state = std::make_unique<FirmwareState>();
   const ReplayResult r = run_replay(state.get());
-  std::printf("%s\n%s\n%s (ns)\n", golden_line(r).c_str(), replay_line(r).c_str(),
-              timing_line(r).c_str());
+  std::printf("%s\n%s\n%s (ns)\n%s\n%s (ns)\n", golden_line(r).c_str(), replay_line(r).c_str(),
+              timing_line(r).c_str(), filter_line(r).c_str(), filter_timing_line(r).c_str());
   return replay_ok(r) ? 0 : 1;
 }

@@ -1,7 +1,8 @@
 // The on-target checks, also built for the host: (a) the generated policy's golden vectors,
 // (b) a recorded sequence of raw HAL inputs from a host episode through the whole controller
-// cycle. Each prints one line with the hash of every output; host and target must print the
-// same lines (tests/firmware_m7.cmake compares them).
+// cycle, (c) the same sequence with the safety filter enabled (FirmwareConfig::filter, its
+// default parameters = models/safety_filter.json). Each prints one line with the hash of every
+// output; host and target must print the same lines (tests/firmware_m7_qemu.cmake compares them).
 #pragma once
 
 #include <cstdint>
@@ -20,6 +21,13 @@ struct ReplayResult {
   uint64_t replay_hash;            // every CycleOutput of the recording, in order
   uint64_t expected_hash;          // what the host SIL computed when it recorded the episode
   uint32_t max_ticks, mean_ticks;  // compute time per cycle, replay_timer_ticks() units
+  // (c) with the safety filter: cycles where it changed the command (QP, not a stop), stopped,
+  // the hash of every CycleOutput, and the time of the whole cycle and of the filter alone.
+  uint32_t filter_cycles, filter_acted, filter_stop;
+  uint32_t filter_source_count[kNumSupervisorSources];
+  uint64_t filter_hash;
+  uint32_t filter_cycle_max_ticks, filter_cycle_mean_ticks;
+  uint32_t filter_max_ticks, filter_mean_ticks;  // safety_filter_step alone
 };
 
 // The port's timer for the cycle statistics (defined by each main: SysTick on the target).
@@ -39,6 +47,10 @@ Text golden_line(const ReplayResult& r);
 Text replay_line(const ReplayResult& r);
 // "timing: max_ticks N mean_ticks N" (not compared: it depends on the machine)
 Text timing_line(const ReplayResult& r);
+// "filter: cycles N acted N stop N policy N apf N stop N hash H"
+Text filter_line(const ReplayResult& r);
+// "filter_timing: cycle max_ticks N mean_ticks N filter max_ticks N mean_ticks N" (not compared)
+Text filter_timing_line(const ReplayResult& r);
 
 }  // namespace firmware
 }  // namespace evade

@@ -19,8 +19,12 @@ bool is_input_fault(SupervisorReason r) {
 
 void firmware_reset(const FirmwareConfig& config, FirmwareState* state) {
   policy::reset(&state->policy);
+  safety_filter_reset(&state->filter, config.filter.config);
   supervisor_reset(&state->supervisor, config.supervisor);
-  for (int j = 0; j < ur5e::kNumJoints; ++j) state->last.qdot[j] = state->last.policy_qdot[j] = 0;
+  for (int j = 0; j < ur5e::kNumJoints; ++j)
+    state->last.qdot[j] = state->last.policy_qdot[j] = state->last.filter_qdot[j] = 0;
+  state->last.filtered = config.filter.enabled;
+  state->last.filter_flags = 0;
   state->last.source = SupervisorSource::kStop;
   state->last.reason = SupervisorReason::kNominal;
   state->last.flags = 0;
@@ -45,12 +49,28 @@ const CycleOutput& firmware_compute(const FirmwareConfig& config, FirmwareState*
   CycleOutput& out = state->last;
   policy::controller_step(raw, &state->policy, out.policy_qdot);
 
+  // The safety filter (if enabled) changes the policy's command as little as keeps the arm clear
+  // of the predicted obstacle; the supervisor then treats its output as the policy's proposal.
+  // Same order as `evade eval --controller supervised:policy+filter:MODEL,APF`.
+  out.filtered = config.filter.enabled;
+  out.filter_flags = 0;
+  if (config.filter.enabled) {
+    SafetyFilterInputs fi;
+    fi.raw = raw;
+    fi.qdot_nominal = out.policy_qdot;
+    const SafetyFilterOutput f = safety_filter_step(config.filter.config, &state->filter, fi);
+    for (int j = 0; j < ur5e::kNumJoints; ++j) out.filter_qdot[j] = f.qdot[j];
+    out.filter_flags = f.flags;
+  } else {
+    for (int j = 0; j < ur5e::kNumJoints; ++j) out.filter_qdot[j] = out.policy_qdot[j];
+  }
+
   SupervisorInputs si;
   si.raw = raw;
   si.now_us = in.now_us;
   si.joint_stamp_us = in.joints.stamp_us;
   si.obstacle_stamp_us = in.obstacle.stamp_us;
-  si.policy_qdot = out.policy_qdot;
+  si.policy_qdot = out.filter_qdot;
   const SupervisorOutput sup = supervisor_step(config.supervisor, &state->supervisor, si);
 
   for (int j = 0; j < ur5e::kNumJoints; ++j) out.qdot[j] = sup.qdot[j];

@@ -4,6 +4,7 @@
 
 #include "apf/apf_params_file.hpp"
 #include "controllers/apf_supervised_controller.hpp"
+#include "evade/codegen/safety_filter_params.hpp"
 #include "evade/model_file/content_hash.hpp"
 #include "evade/model_file/safetensors.hpp"
 
@@ -59,10 +60,37 @@ void check_compiled_model(const std::string& path) {
 bool make_firmware_factory(const std::string& spec, ControllerFactory* out) {
   const std::string kPrefix = "firmware:";
   if (spec.rfind(kPrefix, 0) != 0) return false;
-  // Same argument form as policy+apf:MODEL,PARAMS[,clearance=M][,hold=N].
+  // The safety filter option (`filter` or `filter=FILE.json`, anywhere after MODEL,PARAMS) is the
+  // firmware's own; the rest has the argument form of
+  // policy+apf:MODEL,PARAMS[,clearance=M][,hold=N].
+  std::string rest;
+  bool filter = false;
+  std::string filter_params;
+  {
+    const std::string args = spec.substr(kPrefix.size());
+    size_t start = 0;
+    bool first = true;
+    while (true) {
+      const size_t comma = args.find(',', start);
+      const std::string part =
+          args.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+      if (part == "filter" || part.rfind("filter=", 0) == 0) {
+        if (filter) throw std::invalid_argument("controller 'firmware': filter given twice");
+        filter = true;
+        filter_params = part.size() > 7 ? part.substr(7) : "";
+        if (part.size() == 7)
+          throw std::invalid_argument("controller 'firmware': filter= needs a parameter file");
+      } else {
+        rest += (first ? "" : ",") + part;
+        first = false;
+      }
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+  }
   SupervisedSpec s;
   try {
-    parse_supervised_spec("policy+apf:" + spec.substr(kPrefix.size()), &s);
+    parse_supervised_spec("policy+apf:" + rest, &s);
   } catch (const std::invalid_argument& e) {
     std::string msg = e.what();
     const std::string from = "'policy+apf'";
@@ -71,8 +99,12 @@ bool make_firmware_factory(const std::string& spec, ControllerFactory* out) {
     throw std::invalid_argument(msg);
   }
   check_compiled_model(s.primary.substr(std::string("policy:").size()));
-  const firmware::FirmwareConfig config =
+  firmware::FirmwareConfig config =
       firmware_config(s.apf_params, s.apf_clearance, s.apf_hold_cycles);
+  if (filter) {
+    config.filter.enabled = true;
+    if (!filter_params.empty()) config.filter.config = load_safety_filter_param_file(filter_params);
+  }
   *out = [config] { return std::make_unique<FirmwareController>(config); };
   return true;
 }

@@ -1,9 +1,12 @@
 // The firmware (firmware/) in the loop, for `evade eval`:
-//   firmware:MODEL.safetensors,PARAMS.json[,clearance=M][,hold=N]
+//   firmware:MODEL.safetensors,PARAMS.json[,clearance=M][,hold=N][,filter[=FILTER.json]]
 // The same application code as on the robot (firmware_cycle: generated policy, supervisor, APF
 // fallback) with the host SIL HAL. The firmware is compiled with the generated code of the
 // shipped model, so MODEL must be that model (its content hash is checked); episode by episode
-// the outcomes equal `policy+apf:MODEL,PARAMS[,...]` (tests/test_firmware_sil.cpp).
+// the outcomes equal `policy+apf:MODEL,PARAMS[,...]` (tests/test_firmware_sil.cpp). `filter`
+// enables the safety filter between the policy and the supervisor (FirmwareConfig::filter), with
+// FILTER.json's parameters or the defaults (= models/safety_filter.json); with the defaults the
+// outcomes equal `supervised:policy+filter:MODEL,PARAMS[,...]`.
 #pragma once
 
 #include <memory>

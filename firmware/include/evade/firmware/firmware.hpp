@@ -1,6 +1,7 @@
 // The controller application: one 100 Hz cycle reads the HAL, runs the generated policy
-// (observation builder + network), lets the safety supervisor choose policy / APF fallback /
-// controlled stop and limit the command, and writes the joint velocity command.
+// (observation builder + network), optionally the predictive safety filter on its command, lets
+// the safety supervisor choose policy / APF fallback / controlled stop and limit the command, and
+// writes the joint velocity command.
 //
 // Like MuJoCo's mjModel/mjData: FirmwareConfig is the constant part (the supervisor's limits and
 // the APF parameters), FirmwareState the small mutable part; the caller owns both (statically,
@@ -12,13 +13,22 @@
 #include "evade/firmware/cycle_stats.hpp"
 #include "evade/firmware/hal.hpp"
 #include "evade/firmware/policy_binding.hpp"
+#include "evade/runtime/safety_filter.hpp"
 #include "evade/runtime/supervisor.hpp"
 
 namespace evade {
 namespace firmware {
 
+// The predictive safety filter between the policy and the supervisor (docs/safety_filter.md).
+// Off by default: then the cycle is exactly policy -> supervisor.
+struct FirmwareFilterConfig {
+  bool enabled = false;
+  SafetyFilterConfig config;  // defaults = models/safety_filter.json
+};
+
 struct FirmwareConfig {
   SupervisorConfig supervisor;  // limits, watchdog, APF parameters (docs/supervisor.md)
+  FirmwareFilterConfig filter;  // the safety filter, if enabled
 };
 
 // What one cycle decided; firmware_cycle() writes `qdot` to the HAL.
@@ -29,10 +39,16 @@ struct CycleOutput {
   SupervisorReason reason;              // why (the deciding supervisor rule)
   uint32_t flags;                       // every supervisor rule that fired (SupervisorFlag)
   float clearance;                      // [m] robot-obstacle clearance (1e9 if not computed)
+  // With the filter enabled: what the supervisor was given as the policy's command, and the
+  // filter's flags (SafetyFilterFlag). Without it: filtered false, filter_qdot = policy_qdot.
+  bool filtered;
+  float filter_qdot[ur5e::kNumJoints];
+  uint32_t filter_flags;
 };
 
 struct FirmwareState {
   policy::State policy;        // observation state, kinematics and scratch of the network
+  SafetyFilterState filter;    // the filter's velocity model and obstacle estimator
   SupervisorState supervisor;  // previous command, APF velocity estimator, recovery counter
   CycleOutput last;            // the last cycle's decision and its reason
   CycleStats stats;            // compute time per cycle

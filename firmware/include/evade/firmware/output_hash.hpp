@@ -25,14 +25,20 @@ inline uint64_t hash_float(uint64_t h, float v) {
   return hash_u32(h, bits);
 }
 
-// Everything a cycle decided: command, the policy's proposal, source, reason, flags, clearance.
+// Everything a cycle decided: command, the policy's proposal, source, reason, flags, clearance,
+// and with the safety filter its command and flags (without it the hash is what it always was).
 inline uint64_t hash_cycle_output(uint64_t h, const CycleOutput& out) {
   for (float v : out.qdot) h = hash_float(h, v);
   for (float v : out.policy_qdot) h = hash_float(h, v);
   h = hash_u32(h, static_cast<uint32_t>(out.source));
   h = hash_u32(h, static_cast<uint32_t>(out.reason));
   h = hash_u32(h, out.flags);
-  return hash_float(h, out.clearance);
+  h = hash_float(h, out.clearance);
+  if (out.filtered) {
+    for (float v : out.filter_qdot) h = hash_float(h, v);
+    h = hash_u32(h, out.filter_flags);
+  }
+  return h;
 }
 
 }  // namespace firmware
