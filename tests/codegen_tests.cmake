@@ -27,7 +27,7 @@ add_dependencies(test_codegen evade-codegen)
 if(EVADE_BUILD_TRAIN)
   evade_add_test(test_policy_train
     SOURCES test_policy_vs_eigen.cpp test_policy_controller.cpp
-    LIBS evade::train evade_shipped_policy codegen_test_rich)
+    LIBS evade::train evade_shipped_policy evade_shipped_policy_filtered codegen_test_rich)
   target_compile_definitions(test_policy_train PRIVATE EVADE_TEST_RICH_MODEL="${EVADE_TEST_RICH_MODEL}")
   add_dependencies(test_policy_train evade)
 endif()

@@ -10,8 +10,11 @@
 
 #include "codegen_test_util.hpp"
 #include "controllers/controller.hpp"
+#include "controllers/filter_controller.hpp"
 #include "controllers/policy_controller.hpp"
+#include "evade/runtime/kinematics.hpp"
 #include "evade_shipped_policy.hpp"
+#include "evade_shipped_policy_filtered.hpp"
 
 namespace {
 
@@ -48,6 +51,53 @@ TEST(PolicyController, MatchesTheGeneratedControllerStep) {
   }
   delete state;
   EXPECT_EQ(differing, 0);
+}
+
+// `evade eval --controller policy+filter:MODEL,models/safety_filter.json` (FilterController
+// around PolicyController) = the generated code with --safety-filter, bit for bit, on episodes
+// where an obstacle flies at the arm (the filter acts) and the arm follows the commands.
+TEST(PolicyController, FilteredMatchesTheGeneratedFilteredControllerStep) {
+  const evade::ControllerFactory factory = evade::make_controller_factory(
+      "policy+filter:" + kShipped + "," + EVADE_SOURCE_DIR + "/models/safety_filter.json");
+  std::unique_ptr<evade::Controller> controller = factory();
+  auto* filter = dynamic_cast<evade::FilterController*>(controller.get());
+  ASSERT_NE(filter, nullptr);
+  auto* state = new evade_shipped_policy_filtered::State;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  int differing = 0, acted = 0;
+  for (int episode = 0; episode < 4; ++episode) {
+    controller->reset();
+    evade_shipped_policy_filtered::reset(state);
+    evade::RawInputs in{};
+    const float start[6] = {2.54f, -1.57f, 1.57f, -1.57f, -1.57f, 0.0f};
+    for (int j = 0; j < 6; ++j) in.q[j] = start[j] + 0.2f * u(rng);
+    evade::FkResult<float> fk;
+    evade::forward_kinematics(in.q, &fk);
+    const evade::Vec3<float> aim = fk.points[evade::ur5e::kNumReferencePoints - 1];
+    float dir[3];
+    for (float& d : dir) d = u(rng);
+    for (int a = 0; a < 3; ++a) in.target[a] = 0.5f * u(rng);
+    in.obstacle_radius = 0.06f;
+    for (int k = 0; k < 120; ++k) {
+      const float s = 0.6f - 0.015f * static_cast<float>(k);
+      in.obstacle_centre[0] = aim.x + s * dir[0];
+      in.obstacle_centre[1] = aim.y + s * dir[1];
+      in.obstacle_centre[2] = aim.z + s * dir[2];
+      double qdot[6];
+      float expected[6];
+      controller->step(in, qdot);
+      evade_shipped_policy_filtered::controller_step(in, state, expected);
+      for (int j = 0; j < 6; ++j)
+        if (qdot[j] != static_cast<double>(expected[j])) ++differing;
+      if (filter->last_output().flags != state->filter_out.flags) ++differing;
+      acted += filter->last_output().acted && !(filter->last_output().flags & evade::kSfStop);
+      for (int j = 0; j < 6; ++j) in.q[j] = in.q[j] + expected[j] * 0.01f;
+    }
+  }
+  delete state;
+  EXPECT_EQ(differing, 0);
+  EXPECT_GT(acted, 0);
 }
 
 TEST(PolicyController, RefusesUnusableModelFiles) {
