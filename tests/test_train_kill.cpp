@@ -2,8 +2,8 @@
 // after a periodic checkpoint, and is resumed by a fresh `evade train --resume`. Every output
 // (checkpoint.bin: networks, targets, optimisers, alpha, normaliser, RNGs, replay buffer and
 // environments; networks.bin; metrics.csv; policy.safetensors; snapshots/) must equal an
-// uninterrupted run's bit for bit, wall-clock fields aside. The environments' section of
-// checkpoint.bin is compared by what it does: it holds structs written whole, padding included,
+// uninterrupted run's bit for bit, wall-clock fields aside. The RNGs and the environments in
+// checkpoint.bin are compared by what they do: they are structs written whole, padding included,
 // and padding bytes differ between two uninterrupted runs as well.
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -95,9 +95,33 @@ evade::VecEnvOptions venv_options(const evade::sac::TrainConfig& c) {
   return o;
 }
 
-// Compares two final checkpoints: everything before the environments' section (the last one,
-// Trainer::save_state) byte for byte, wall time aside; the environments by loading both and
-// stepping them side by side with the same actions until every episode has ended and restarted.
+// Compares the trainer state in front of the environments (bytes [0, end) of two checkpoints or
+// networks files) byte for byte, with two exceptions: the wall time (zeroed by the caller), and
+// the three RNGs after the counters (actions, replay sampling, policy noise; Trainer::save_state)
+// which are compared by their next draws: written whole, their padding bytes after `has_spare_`
+// hold whatever memory held (the sanitizer build's differ between identical runs).
+void expect_same_trainer_state(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b,
+                               size_t end, const std::string& what) {
+  const size_t rngs = steps_offset(a) + 7 * 8;  // steps ... last_alpha: seven 8-byte fields
+  const size_t after = rngs + 3 * sizeof(evade::Rng);
+  ASSERT_TRUE(a.size() >= end && b.size() >= end && end > after) << what;
+  EXPECT_TRUE(std::equal(a.begin(), a.begin() + rngs, b.begin())) << what << ": counters differ";
+  for (int k = 0; k < 3; ++k) {
+    evade::Rng ra(0), rb(0);
+    std::memcpy(static_cast<void*>(&ra), a.data() + rngs + k * sizeof ra, sizeof ra);
+    std::memcpy(static_cast<void*>(&rb), b.data() + rngs + k * sizeof rb, sizeof rb);
+    for (int draw = 0; draw < 8; ++draw) {
+      ASSERT_EQ(ra.normal(), rb.normal()) << what << ": RNG " << k;
+      ASSERT_EQ(ra.next_u64(), rb.next_u64()) << what << ": RNG " << k;
+    }
+  }
+  EXPECT_TRUE(std::equal(a.begin() + after, a.begin() + end, b.begin() + after))
+      << what << ": differs after the RNGs (networks, optimisers, normaliser, replay buffer)";
+}
+
+// Compares two final checkpoints: the trainer state as above, then the environments (the last
+// section) by loading both and stepping them side by side with the same actions until every
+// episode has ended and restarted.
 void expect_same_checkpoint(const std::string& a_path, const std::string& b_path) {
   using namespace evade;
   const sac::TrainConfig c = sac::parse_train_config(tiny_config_json(), "tiny config");
@@ -112,8 +136,7 @@ void expect_same_checkpoint(const std::string& a_path, const std::string& b_path
   ASSERT_EQ(a.size(), b.size());
   ASSERT_GT(a.size(), env_bytes);
   const size_t head = a.size() - env_bytes;
-  EXPECT_TRUE(std::equal(a.begin(), a.begin() + head, b.begin()))
-      << "checkpoint.bin differs before the environments";
+  expect_same_trainer_state(a, b, head, "checkpoint.bin");
   VecEnv ea(model, venv_options(c), &pool), eb(model, venv_options(c), &pool);
   BinaryReader ra(a.data() + head, env_bytes, a_path), rb(b.data() + head, env_bytes, b_path);
   ea.load(&ra);
@@ -242,9 +265,10 @@ TEST(TrainKill, SigkilledRunResumedInAFreshProcessEqualsUninterruptedRun) {
   const std::string a = root + "/straight", b = killed;
   EXPECT_EQ(checkpoint_steps(b + "/checkpoint.bin"), kTotal);
   expect_same_checkpoint(a + "/checkpoint.bin", b + "/checkpoint.bin");
-  EXPECT_TRUE(state_without_wall_time(a + "/networks.bin") ==
-              state_without_wall_time(b + "/networks.bin"))
-      << "networks.bin differs";
+  const std::vector<uint8_t> na = state_without_wall_time(a + "/networks.bin"),
+                             nb = state_without_wall_time(b + "/networks.bin");
+  ASSERT_EQ(na.size(), nb.size());
+  expect_same_trainer_state(na, nb, na.size(), "networks.bin");
   std::vector<long> rows;
   EXPECT_EQ(metrics_without_time(a + "/metrics.csv"),
             metrics_without_time(b + "/metrics.csv", &rows));
