@@ -124,6 +124,19 @@ TEST(Oracle, BadSpecsNameTheArgument) {
   EXPECT_NE(spec_error("oracle:" + kModel + "," + kModel).find("not KEY=VALUE"), std::string::npos);
 }
 
+// Wrappers pass the episode on, so the oracle runs under the filter and the supervisor too
+// (supervised: splits its argument at commas, so its oracle takes no options).
+TEST(Oracle, RunsInsideTheFilterAndTheSupervisor) {
+  const std::string apf = std::string(EVADE_SOURCE_DIR) + "/models/apf_combined.json";
+  const std::string guide = "oracle:" + kModel + ",horizon=20,candidates=6";
+  for (const std::string& spec :
+       {"filter:" + guide + "," + std::string(EVADE_SOURCE_DIR) + "/models/safety_filter.json",
+        "supervised:oracle:" + kModel + "," + apf}) {
+    const EvalReport r = run(spec, Dataset::k2d, spec::kEvalSeedBase, 2, 1);
+    EXPECT_EQ(r.episodes.size(), 2u) << spec;
+  }
+}
+
 TEST(Oracle, StepWithoutEpisodeThrows) {
   ControllerFactory f;
   ASSERT_TRUE(make_oracle_factory("oracle:" + kModel, &f));

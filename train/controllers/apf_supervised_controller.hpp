@@ -42,6 +42,7 @@ class ApfSupervisedController : public Controller {
   void reset() override;
   void step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoints]) override;
   bool attach_faults(FaultInjector* faults) override;
+  void begin_episode(const EpisodeSpec& episode) override { primary_->begin_episode(episode); }
   const SupervisorOutput& last_output() const { return last_; }
 
  private:

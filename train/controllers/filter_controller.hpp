@@ -40,6 +40,7 @@ class FilterController : public Controller {
   void reset() override;
   void step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoints]) override;
   bool attach_faults(FaultInjector* faults) override;
+  void begin_episode(const EpisodeSpec& episode) override { primary_->begin_episode(episode); }
   const SafetyFilterOutput& last_output() const { return last_; }
 
  private:
