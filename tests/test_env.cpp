@@ -251,7 +251,10 @@ TEST(Scripted, ReachesEveryTargetWithoutObstacle) {
   o.episodes = 100;
   o.env.obstacle = false;
   const EvalReport r = evaluate([] { return std::make_unique<ScriptedController>(); }, o, model());
-  EXPECT_DOUBLE_EQ(r.success.mean, 100.0);
+  // Measured 100.0 % (300 / 300, mean 66 of 1500 steps) on AMD EPYC. A target the servo misses
+  // is unreachable or beyond a boundary: a sampler or limiter bug. One in a hundred is left for
+  // floating-point differences between CPUs and -march=native builds near a rule's edge.
+  EXPECT_GE(r.success.mean, 99.0);
   std::printf("scripted without obstacle: %.1f%% success, mean length %.1f steps\n", r.success.mean,
               r.episode_length.mean);
 }

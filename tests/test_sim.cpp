@@ -124,9 +124,13 @@ TEST(SimState, VelocityStepResponseTracksCommand) {
         joint + 1, worst_during, worst_after_ramp, worst_others, travel, peak_torque);
     EXPECT_LT(peak_torque, ur5e::kJointTorqueLimit[joint]);
     EXPECT_NEAR(sim.command()[joint], 1.0, 1e-12);
+    // Measured on AMD EPYC, worst joint: settled 4.4e-8, during the ramp 4.70e-2 (shoulder lift,
+    // the heaviest link: the servos' ~1 ms lag times the 40 rad/s^2 ramp), others 3.28e-2
+    // (inertial coupling). Bounds: 2x and 3x those, still 10x below a servo that failed to
+    // track (error ~ the 1 rad/s step itself).
     EXPECT_LT(worst_after_ramp, 1e-2);
-    EXPECT_LT(worst_during, 5e-2);
-    EXPECT_LT(worst_others, 5e-2);  // transient inertial coupling into the other joints
+    EXPECT_LT(worst_during, 1e-1);
+    EXPECT_LT(worst_others, 1e-1);  // transient inertial coupling into the other joints
     EXPECT_NEAR(travel, 0.4875, 0.01);
   }
 }
