@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <random>
 
 #include "evade/runtime/kinematics.hpp"
@@ -62,7 +63,8 @@ TEST(Kinematics, FlangeEqualsPlainDhProduct) {
     worst = std::fmax(worst, std::fabs(f.p.y - T[1][3]));
     worst = std::fmax(worst, std::fabs(f.p.z - T[2][3]));
   }
-  EXPECT_LT(worst, 1e-12);
+  std::printf("FK vs the 4x4 DH product over 1000 configurations: %.3e\n", worst);
+  EXPECT_LT(worst, 1e-12);  // measured 3.3e-16 (AMD EPYC): a few ulps, any wrong term is >> 1e-12
 }
 
 TEST(Kinematics, ZeroPoseFlangeMatchesUrTable) {
@@ -102,7 +104,7 @@ TEST(Kinematics, FloatMatchesDoubleWithinStatedBound) {
   }
   RecordProperty("float_fk_max_error_m", std::to_string(worst));
   std::printf("float FK max error over 10000 configurations: %.3e m\n", worst);
-  EXPECT_LT(worst, kFloatFkBound);
+  EXPECT_LT(worst, kFloatFkBound);  // measured 1.76e-7 m (AMD EPYC), 57x margin
 }
 
 TEST(Kinematics, JacobianMatchesCentralDifferences) {
@@ -132,7 +134,8 @@ TEST(Kinematics, JacobianMatchesCentralDifferences) {
       }
     }
   }
-  EXPECT_LT(worst, 1e-8);
+  std::printf("reference-point Jacobian vs central differences: %.3e\n", worst);
+  EXPECT_LT(worst, 1e-8);  // measured 1.9e-10 (AMD EPYC): the differences' h^2 error, 50x margin
 }
 
 TEST(Geometry, SegmentDistanceMatchesDenseSampling) {
