@@ -1,6 +1,10 @@
 // Policy inference benchmarks, batch 1, for the shipped model, all in one run:
 //   BM_PolicyGenerated  the generated, bit-exact policy() (models/policy.safetensors)
 //   BM_ControllerStep   the generated controller_step(): kinematics + observation + policy
+//   BM_ControllerStepFiltered  the same generated with --safety-filter
+//   (evade_shipped_policy_filtered):
+//                       /0 on BM_ControllerStep's inputs, /1 on the golden approach sequence's
+//                       steps 20..55 (the obstacle near the arm: constraint rows, the QP)
 //   BM_PolicyEigen      plain Eigen, fixed-size matrices (Map of Matrix<float, kH0, kIn> etc.)
 //   BM_PolicyNaive      naive dot-product loops over the row-major weights, std::tanh
 //   BM_PolicyReference  the runtime's reference evaluator (runtime-size loops, same bits)
@@ -9,12 +13,15 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <vector>
 
 #include "evade/codegen/prepared_policy.hpp"
 #include "evade/model_file/policy_model.hpp"
 #include "evade_shipped_policy.hpp"
+#include "evade_shipped_policy_filtered.hpp"
+#include "evade_shipped_policy_filtered_golden.hpp"
 #include "evade_shipped_policy_golden.hpp"
 
 namespace {
@@ -66,6 +73,28 @@ void BM_ControllerStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ControllerStep);
+
+void BM_ControllerStepFiltered(benchmark::State& state) {
+  namespace filtered = evade_shipped_policy_filtered;
+  auto s = std::make_unique<filtered::State>();
+  filtered::reset(s.get());
+  const bool approach = state.range(0) == 1;
+  const int first = approach ? 20 : 0;
+  const int end = approach ? 56 : filtered::golden::kNumSteps - 1;  // before the NaN steps
+  float qdot[kOut];
+  int k = first;
+  for (auto _ : state) {
+    if (k == end) k = first;
+    evade::RawInputs in;
+    std::memcpy(&in,
+                approach ? filtered::golden::kApproachInputs[k] : shipped::golden::kStepInputs[k],
+                sizeof in);
+    ++k;
+    filtered::controller_step(in, s.get(), qdot);
+    benchmark::DoNotOptimize(qdot);
+  }
+}
+BENCHMARK(BM_ControllerStepFiltered)->Arg(0)->Arg(1);
 
 // Eigen, fixed sizes: column-major W (Eigen's default, the axpy-friendly layout for W x).
 struct EigenPolicy {
