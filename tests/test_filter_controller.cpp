@@ -10,7 +10,7 @@
 #include <string>
 
 #include "controllers/filter_controller.hpp"
-#include "controllers/safety_filter_params_file.hpp"
+#include "evade/codegen/safety_filter_params.hpp"
 #include "evade_cli_test_util.hpp"
 
 namespace evade {

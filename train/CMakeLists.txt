@@ -25,7 +25,6 @@ add_library(evade_train STATIC
   controllers/apf_controller.cpp
   controllers/apf_supervised_controller.cpp
   controllers/filter_controller.cpp
-  controllers/safety_filter_params_file.cpp
   controllers/oracle_controller.cpp
   # apf/: APF parameter files and the Ceres fit
   apf/apf_params_file.cpp

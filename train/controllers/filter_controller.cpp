@@ -7,7 +7,7 @@ EVADE_STRICT_FP_FILE
 #include <cstdio>
 #include <stdexcept>
 
-#include "controllers/safety_filter_params_file.hpp"
+#include "evade/codegen/safety_filter_params.hpp"
 #include "eval/fault_injection.hpp"
 
 namespace evade {

@@ -3,7 +3,7 @@
 //   filter:KIND[:ARG][,PARAMS.json]        e.g. filter:scripted, filter:apf:models/apf_2d.json
 //   policy+filter:MODEL.safetensors[,PARAMS.json]
 // policy+filter:M,P is filter:policy:M,P. The filter's parameters come from PARAMS.json
-// (controllers/safety_filter_params_file.hpp); without one, SafetyFilterConfig's defaults.
+// (evade/codegen/safety_filter_params.hpp); without one, SafetyFilterConfig's defaults.
 // The last comma-separated part is the parameter file when it ends in ".json"; the rest is the
 // wrapped controller's spec (so to wrap supervised:..., which has commas, give PARAMS.json).
 #pragma once
