@@ -79,6 +79,12 @@ Vec3<double> vec(const double v[3]) {
   return {v[0], v[1], v[2]};
 }
 
+void store(const Vec3<double>& v, double out[3]) {
+  out[0] = v.x;
+  out[1] = v.y;
+  out[2] = v.z;
+}
+
 Vec3<double> unit_or_zero(const Vec3<double>& v) {
   const double n = std::sqrt(norm_squared(v));
   return n > 0.0 ? (1.0 / n) * v : Vec3<double>{0.0, 0.0, 0.0};
@@ -203,7 +209,7 @@ Outcome ReachEnv::check_contacts(const FkResult<double>& fk, double* clearance) 
     const Vec3<double> v = link_point_velocity(fk, capsule, p, qdot);
     c.robot_speed = std::sqrt(norm_squared(v));
     c.relative_speed = std::sqrt(norm_squared(vec(obstacle_velocity_) - v));
-    c.point[0] = p.x, c.point[1] = p.y, c.point[2] = p.z;
+    store(p, c.point);
   } else {
     int pair = 0;
     const double self = self_clearance(seg, &pair);
@@ -223,7 +229,7 @@ Outcome ReachEnv::check_contacts(const FkResult<double>& fk, double* clearance) 
       c.depth = self;
       c.robot_speed = std::max(std::sqrt(norm_squared(vi)), std::sqrt(norm_squared(vj)));
       c.relative_speed = std::sqrt(norm_squared(vi - vj));
-      c.point[0] = p.x, c.point[1] = p.y, c.point[2] = p.z;
+      store(p, c.point);
     } else if (floor <= 0.0) {
       outcome = Outcome::kCollisionFloor;
       const Segment<double>& sl = seg[low];
@@ -234,7 +240,7 @@ Outcome ReachEnv::check_contacts(const FkResult<double>& fk, double* clearance) 
       c.capsule = low;
       c.depth = floor;
       c.robot_speed = c.relative_speed = std::sqrt(norm_squared(v));
-      c.point[0] = p.x, c.point[1] = p.y, c.point[2] = p.z;
+      store(p, c.point);
     }
   }
   has_contact_ = outcome != Outcome::kRunning;
