@@ -20,9 +20,9 @@
 // Reading a file with format "evade-policy" requires every key above; each is checked against
 // the tensors and this build (known layout whose size matches latent_pi.0.weight, act_dim 6,
 // relu, format version 1, a benchmark version from spec::kOldestModelBenchmarkVersion (1) to this
-// build's (version 2 changed only the episode rules), this action scale, finite values, var >= 0, hash).
-// A file without "format" (or with the Hugging Face tag "pt"), as an SB3 user would save it, is
-// read with defaults for the keys it lacks: format_version 1, obs_layout "paper" if the
+// build's (version 2 changed only the episode rules), this action scale, finite values, var >= 0,
+// hash). A file without "format" (or with the Hugging Face tag "pt"), as an SB3 user would save it,
+// is read with defaults for the keys it lacks: format_version 1, obs_layout "paper" if the
 // observation size is 20 (any other size is refused: name the layout), action_scale
 // spec::kActionScale, activation relu, benchmark_version spec::kBenchmarkVersion, obs_norm_eps
 // 1e-8 and obs_clip 10 (VecNormalize defaults), no config, commit or hash. Keys it does have are
