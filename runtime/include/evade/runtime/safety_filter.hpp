@@ -39,7 +39,10 @@
 // (docs/arithmetic.md: + - * / sqrt, det_sin_cos). The output is finite for any input bits.
 #pragma once
 
-#include <cmath>  // std::sqrt only (IEEE: correctly rounded; vsqrt on the M7)
+// std::sqrt only: IEEE-754 requires it correctly rounded, so it is bit-exact everywhere, and with
+// -fno-math-errno it compiles to vsqrt on the M7 (firmware_m7_image fails on any libm symbol, and
+// the M7 check image runs this filter).
+#include <cmath>
 #include <cstdint>
 
 #include "evade/runtime/geometry.hpp"
