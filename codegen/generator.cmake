@@ -15,6 +15,7 @@ set(EVADE_CODEGEN_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/prepared_policy.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/quoting.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/safety_filter_params.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/ranged_param.cpp
 )
 
 add_library(evade_codegen STATIC ${EVADE_CODEGEN_SOURCES})

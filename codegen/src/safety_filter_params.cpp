@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "evade/codegen/ranged_param.hpp"
+
 namespace evade {
 
 const SafetyFilterParamInfo kSafetyFilterParamInfo[kSafetyFilterNumParams] = {
@@ -28,16 +30,6 @@ const SafetyFilterParamInfo kSafetyFilterParamInfo[kSafetyFilterNumParams] = {
     {"recovery_cycles", 0, 100, "cycles", nullptr, &SafetyFilterConfig::recovery_cycles},
 };
 
-namespace {
-
-std::string number_text(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-}  // namespace
-
 SafetyFilterConfig safety_filter_params_from_json(const nlohmann::json& params,
                                                   const std::string& where) {
   const std::string prefix = where + ": ";
@@ -58,18 +50,11 @@ SafetyFilterConfig safety_filter_params_from_json(const nlohmann::json& params,
   SafetyFilterConfig c;
   for (int i = 0; i < kSafetyFilterNumParams; ++i) {
     const SafetyFilterParamInfo& info = kSafetyFilterParamInfo[i];
-    const std::string key = std::string("params.") + info.name;
-    if (!params.contains(info.name)) throw std::invalid_argument(prefix + "missing key " + key);
-    const nlohmann::json& v = params.at(info.name);
-    if (!v.is_number())
-      throw std::invalid_argument(prefix + key + " must be a number, got " + v.dump());
-    const double x = v.get<double>();
-    if (!std::isfinite(x) || x < info.lower || x > info.upper)
-      throw std::invalid_argument(prefix + key + " = " + number_text(x) +
-                                  " is outside the admissible range [" + number_text(info.lower) +
-                                  ", " + number_text(info.upper) + "] " + info.unit);
+    const double x =
+        read_ranged_param(params, info.name, info.lower, info.upper, info.unit, prefix);
     if (info.integer && x != std::floor(x))
-      throw std::invalid_argument(prefix + key + " = " + number_text(x) + " must be an integer");
+      throw std::invalid_argument(prefix + "params." + info.name + " = " + param_number_text(x) +
+                                  " must be an integer");
     if (info.integer) {
       c.*info.integer = static_cast<int>(x);
     } else {

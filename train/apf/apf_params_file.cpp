@@ -6,17 +6,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "evade/codegen/ranged_param.hpp"
 #include "sim/obstacle_motion.hpp"
 
 namespace evade {
 
 namespace {
-
-std::string number_text(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 std::string known_names() {
   std::string s;
@@ -42,16 +37,8 @@ ApfParams<double> apf_params_from_json(const nlohmann::json& params, const std::
   ApfParams<double> p = apf_hand_picked_params<double>();
   for (int i = 0; i < kApfNumParams; ++i) {
     const ApfParamInfo& info = kApfParamInfo[i];
-    const std::string key = std::string("params.") + info.name;
-    if (!params.contains(info.name)) throw std::invalid_argument(prefix + "missing key " + key);
-    const nlohmann::json& v = params.at(info.name);
-    if (!v.is_number())
-      throw std::invalid_argument(prefix + key + " must be a number, got " + v.dump());
-    const double x = v.get<double>();
-    if (!std::isfinite(x) || x < info.lower || x > info.upper)
-      throw std::invalid_argument(prefix + key + " = " + number_text(x) +
-                                  " is outside the admissible range [" + number_text(info.lower) +
-                                  ", " + number_text(info.upper) + "] " + info.unit);
+    const double x =
+        read_ranged_param(params, info.name, info.lower, info.upper, info.unit, prefix);
     apf_param(p, i) = x;
   }
   return p;
