@@ -37,6 +37,7 @@ if(EVADE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 add_subdirectory(firmware)  # after train and tests: it adds the SIL controller to evade_train
+add_subdirectory(firmware/rtde)  # RTDE for UR e-Series: protocol, client, server (docs/ur_rtde.md)
 if(EVADE_BUILD_BENCH AND EVADE_BUILD_TRAIN)
   add_subdirectory(bench)
 endif()
