@@ -3,7 +3,7 @@
 # trainer's Eigen pass, the cross-compiler bit-exactness matrix, and an installed-package consumer.
 
 evade_add_test(test_policy_runtime
-  SOURCES test_det_tanh.cpp test_policy_eval.cpp
+  SOURCES test_det_tanh.cpp test_policy_eval.cpp test_fused_multiply_add.cpp
   LIBS evade::runtime)
 
 # A small rich-layout model with observation normalisation, made by the build: its widths (40, 24)

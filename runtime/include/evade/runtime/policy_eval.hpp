@@ -6,6 +6,7 @@
 //   z      = normalise(obs)  (if the model has obs_rms; policy_normalise, per element)
 //   h_0    = relu(W_0 z + b_0), h_k = relu(W_k h_{k-1} + b_k)
 //   mu     = W_mu h_last + b_mu
+//   (every multiply-add of a dense layer in the view's arithmetic: strict or fma)
 //   action = det_tanh(mu)  in [-1, 1];  qdot_cmd = action * action_scale  [rad/s]
 // If any network input z is NaN or +-Inf (a NaN observation, or an infinite one without
 // normalisation), every action is NaN: ReLU would otherwise turn it into a plausible command.
@@ -43,6 +44,9 @@ struct PolicyView {
   const float* obs_inv_std;       // [obs_dim] (policy_obs_inv_std), used with obs_mean
   float obs_clip;                 // float(obs_clip of the model)
   float action_scale;             // float(action_scale of the model)
+  // The dense layers' multiply-add (docs/arithmetic.md): the model's network is the same, the
+  // generated code of an `evade-codegen --arithmetic fma` policy gives these bits with kFma.
+  PolicyArithmetic arithmetic = PolicyArithmetic::kStrict;
 };
 
 // 1 / sqrt(var + eps) computed once per element, in double (correctly rounded everywhere), then
@@ -75,6 +79,8 @@ inline bool policy_view_consistent(const PolicyView& v) noexcept {
   }
   if (v.mu.in != in || v.mu.out != v.act_dim || v.mu.weights_t == nullptr || v.mu.bias == nullptr)
     return false;
+  if (v.arithmetic != PolicyArithmetic::kStrict && v.arithmetic != PolicyArithmetic::kFma)
+    return false;
   return v.obs_mean == nullptr || v.obs_inv_std != nullptr;
 }
 
@@ -94,13 +100,13 @@ inline void policy_eval(const PolicyView& v, const float* obs, float* action,
   const float* x = z;
   for (int k = 0; k < v.num_hidden; ++k) {
     const PolicyDenseView& l = v.hidden[k];
-    policy_dense_input_major(l.in, l.out, l.weights_t, l.bias, x, a, true);
+    policy_dense_input_major(l.in, l.out, l.weights_t, l.bias, x, a, true, v.arithmetic);
     x = a;
     float* t = a;
     a = b;
     b = t;
   }
-  policy_dense_input_major(v.mu.in, v.mu.out, v.mu.weights_t, v.mu.bias, x, a, false);
+  policy_dense_input_major(v.mu.in, v.mu.out, v.mu.weights_t, v.mu.bias, x, a, false, v.arithmetic);
   for (int j = 0; j < v.act_dim; ++j) action[j] = det_tanh(a[j]);
 }
 

@@ -2,9 +2,11 @@
 // give identical bits: runtime-size loops for the reference evaluator (policy_eval.hpp) and
 // fixed-size panel loops for generated code. Heap-free; the caller owns every buffer.
 //
-// Dense layer: y[j] = b[j] + W[j][0] x[0] + W[j][1] x[1] + ... summed left to right, every + and *
-// rounded separately. Both forms keep that order per output and differ only in which outputs
-// they update together:
+// Dense layer: y[j] = b[j] + W[j][0] x[0] + W[j][1] x[1] + ... summed left to right. The
+// arithmetic (PolicyArithmetic) says how each step acc <- acc + w x rounds: `strict`, the product
+// and the sum rounded separately; `fma`, one fused multiply-add fma(w, x, acc), rounded once
+// (fused_multiply_add.hpp). Both forms keep that order per output and differ only in which
+// outputs they update together:
 //  * input-major weights wt[i][j] = W[j][i] ([in][out]): y += wt[i] * x[i] for i = 0, 1, ...
 //    (outputs are independent, so compilers vectorise across j without reassociating);
 //  * panels: the outputs split into blocks of kPolicyPanelWidth (the last may be narrower), each
@@ -12,22 +14,75 @@
 //    in registers for the whole input loop and the weights stream from memory in order.
 #pragma once
 
+#include "evade/runtime/fused_multiply_add.hpp"
 #include "evade/runtime/strict_fp.hpp"
 
+// The loops are EVADE_ALWAYS_INLINE so that they take the instruction set of the function they
+// are inlined into (the target("fma") kernels below).
 // Generated code puts each layer in a function of its own, marked EVADE_NOINLINE: with several
 // layers inlined into one function GCC keeps the panel accumulators in memory instead of
 // registers (measured: 1.8x slower with AVX-512).
 #if defined(__GNUC__)
 #define EVADE_NOINLINE __attribute__((noinline))
+#define EVADE_ALWAYS_INLINE __attribute__((always_inline))
 #else
 #define EVADE_NOINLINE
+#define EVADE_ALWAYS_INLINE
 #endif
 
 EVADE_STRICT_FP_BEGIN
 namespace evade {
 
-// Outputs per panel: 8 SSE registers of accumulators (x86-64 baseline has 16), 2 AVX-512 ones.
+// Outputs per panel by default: 8 SSE registers of accumulators (x86-64 baseline has 16), 2
+// AVX-512 ones. The generator can lay a model out in other widths (evade-codegen --panel-width:
+// e.g. 16 on a Cortex-M, whose FPU has 32 single-precision registers); the bits do not change.
 constexpr int kPolicyPanelWidth = 32;
+constexpr int kPolicyMaxPanelWidth = 256;
+
+// How a dense layer's multiply-add step rounds (docs/arithmetic.md).
+enum class PolicyArithmetic : int {
+  kStrict = 0,  // acc + w * x: the product rounded, then the sum
+  kFma = 1,     // fma(w, x, acc): rounded once
+};
+
+// "strict" / "fma", the names of evade-codegen --arithmetic.
+constexpr const char* policy_arithmetic_name(PolicyArithmetic a) noexcept {
+  return a == PolicyArithmetic::kFma ? "fma" : "strict";
+}
+
+// The arithmetic of a name; false (and *out unchanged) for any other text.
+inline bool find_policy_arithmetic(const char* name, PolicyArithmetic* out) noexcept {
+  for (const PolicyArithmetic a : {PolicyArithmetic::kStrict, PolicyArithmetic::kFma}) {
+    const char* n = policy_arithmetic_name(a);
+    int k = 0;
+    while (n[k] != '\0' && name[k] == n[k]) ++k;
+    if (n[k] == '\0' && name[k] == '\0') {
+      *out = a;
+      return true;
+    }
+  }
+  return false;
+}
+
+// The multiply-add step in each implementation; all of one arithmetic give the same bits.
+struct PolicyStrictStep {
+  static float apply(float acc, float w, float x) noexcept { return acc + w * x; }
+};
+struct PolicyFmaStep {  // the instruction where the target has one, else software
+  static float apply(float acc, float w, float x) noexcept { return policy_fmaf(w, x, acc); }
+};
+struct PolicyFmaSoftwareStep {
+  static float apply(float acc, float w, float x) noexcept {
+    return policy_fmaf_software(w, x, acc);
+  }
+};
+#if EVADE_FMA_X86_DISPATCH
+// Inlined into an EVADE_FMA_X86_TARGET function, __builtin_fmaf is the vfmadd instruction
+// (anywhere else it would be a call to the C library's fmaf, which glibc rounds correctly too).
+struct PolicyFmaX86Step {
+  static float apply(float acc, float w, float x) noexcept { return __builtin_fmaf(w, x, acc); }
+};
+#endif
 
 // max(v, 0); NaN -> 0 and -0 -> +0, the same in every kernel.
 inline float policy_relu(float v) noexcept {
@@ -47,52 +102,108 @@ inline bool policy_any_non_finite(const float* x, int n) noexcept {
   return bad;
 }
 
-// Runtime-size dense layer over input-major weights wt [in][out]; y must not alias x.
-inline void policy_dense_input_major(int in, int out, const float* wt, const float* b,
-                                     const float* x, float* y, bool relu) noexcept {
+// Runtime-size dense layer over input-major weights wt [in][out] with the step Step; y must not
+// alias x.
+template <typename Step>
+EVADE_ALWAYS_INLINE inline void policy_dense_input_major_with(int in, int out, const float* wt,
+                                                              const float* b, const float* x,
+                                                              float* y, bool relu) noexcept {
   for (int j = 0; j < out; ++j) y[j] = b[j];
   for (int i = 0; i < in; ++i) {
     const float xi = x[i];
     const float* w = wt + i * out;
-    for (int j = 0; j < out; ++j) y[j] = y[j] + w[j] * xi;
+    for (int j = 0; j < out; ++j) y[j] = Step::apply(y[j], w[j], xi);
   }
   if (relu)
     for (int j = 0; j < out; ++j) y[j] = policy_relu(y[j]);
 }
 
+#if EVADE_FMA_X86_DISPATCH
+EVADE_FMA_X86_TARGET inline void policy_dense_input_major_x86_fma(int in, int out, const float* wt,
+                                                                  const float* b, const float* x,
+                                                                  float* y, bool relu) noexcept {
+  policy_dense_input_major_with<PolicyFmaX86Step>(in, out, wt, b, x, y, relu);
+}
+#endif
+
+// The same in the given arithmetic (the reference evaluator's form).
+inline void policy_dense_input_major(
+    int in, int out, const float* wt, const float* b, const float* x, float* y, bool relu,
+    PolicyArithmetic arithmetic = PolicyArithmetic::kStrict) noexcept {
+  if (arithmetic == PolicyArithmetic::kStrict) {
+    policy_dense_input_major_with<PolicyStrictStep>(in, out, wt, b, x, y, relu);
+    return;
+  }
+#if EVADE_FMA_X86_DISPATCH
+  if (policy_cpu_has_fma()) {
+    policy_dense_input_major_x86_fma(in, out, wt, b, x, y, relu);
+    return;
+  }
+#endif
+  policy_dense_input_major_with<PolicyFmaStep>(in, out, wt, b, x, y, relu);
+}
+
 // One panel: Width outputs, weights wp [In][Width].
-template <int In, int Width, bool Relu>
-inline void policy_dense_panel(const float* wp, const float* b, const float* x, float* y) noexcept {
+template <int In, int Width, bool Relu, typename Step>
+EVADE_ALWAYS_INLINE inline void policy_dense_panel(const float* wp, const float* b, const float* x,
+                                                   float* y) noexcept {
   float acc[Width];
   for (int j = 0; j < Width; ++j) acc[j] = b[j];
   for (int i = 0; i < In; ++i) {
     const float xi = x[i];
     const float* w = wp + i * Width;
-    for (int j = 0; j < Width; ++j) acc[j] = acc[j] + w[j] * xi;
+    for (int j = 0; j < Width; ++j) acc[j] = Step::apply(acc[j], w[j], xi);
   }
   for (int j = 0; j < Width; ++j) y[j] = Relu ? policy_relu(acc[j]) : acc[j];
 }
 
-// A whole layer in panel layout: panel p holds outputs [p * kPolicyPanelWidth, ...) as
+// A whole layer in panel layout with the step Step: panel p holds outputs [p * Width, ...) as
 // [In][width] floats, panels one after the other (policy_panel_index gives the position).
-template <int In, int Out, bool Relu>
-inline void policy_dense_panels(const float* w, const float* b, const float* x, float* y) noexcept {
-  constexpr int kFull = Out / kPolicyPanelWidth;
-  constexpr int kRest = Out % kPolicyPanelWidth;
+template <int In, int Out, bool Relu, int Width, typename Step>
+EVADE_ALWAYS_INLINE inline void policy_dense_panels_with(const float* w, const float* b,
+                                                         const float* x, float* y) noexcept {
+  static_assert(Width >= 1 && Width <= kPolicyMaxPanelWidth, "panel width out of range");
+  constexpr int kFull = Out / Width;
+  constexpr int kRest = Out % Width;
   for (int p = 0; p < kFull; ++p)
-    policy_dense_panel<In, kPolicyPanelWidth, Relu>(
-        w + p * In * kPolicyPanelWidth, b + p * kPolicyPanelWidth, x, y + p * kPolicyPanelWidth);
+    policy_dense_panel<In, Width, Relu, Step>(w + p * In * Width, b + p * Width, x, y + p * Width);
   if constexpr (kRest > 0)
-    policy_dense_panel<In, kRest, Relu>(w + kFull * In * kPolicyPanelWidth,
-                                        b + kFull * kPolicyPanelWidth, x,
-                                        y + kFull * kPolicyPanelWidth);
+    policy_dense_panel<In, kRest, Relu, Step>(w + kFull * In * Width, b + kFull * Width, x,
+                                              y + kFull * Width);
 }
 
-// Position of W[j][i] (output j, input i) in a layer's panel layout.
-constexpr long policy_panel_index(int in, int out, int i, int j) noexcept {
-  const int panel = j / kPolicyPanelWidth;
-  const int first = panel * kPolicyPanelWidth;
-  const int width = out - first < kPolicyPanelWidth ? out - first : kPolicyPanelWidth;
+#if EVADE_FMA_X86_DISPATCH
+template <int In, int Out, bool Relu, int Width>
+EVADE_FMA_X86_TARGET inline void policy_dense_panels_x86_fma(const float* w, const float* b,
+                                                             const float* x, float* y) noexcept {
+  policy_dense_panels_with<In, Out, Relu, Width, PolicyFmaX86Step>(w, b, x, y);
+}
+#endif
+
+// The layer in the arithmetic A, panels of Width outputs (what generated code calls). With
+// `fma` on x86-64 built without -mfma, a target("fma") copy runs when the CPU has FMA.
+template <int In, int Out, bool Relu, PolicyArithmetic A = PolicyArithmetic::kStrict,
+          int Width = kPolicyPanelWidth>
+inline void policy_dense_panels(const float* w, const float* b, const float* x, float* y) noexcept {
+  if constexpr (A == PolicyArithmetic::kStrict) {
+    policy_dense_panels_with<In, Out, Relu, Width, PolicyStrictStep>(w, b, x, y);
+  } else {
+#if EVADE_FMA_X86_DISPATCH
+    if (policy_cpu_has_fma()) {
+      policy_dense_panels_x86_fma<In, Out, Relu, Width>(w, b, x, y);
+      return;
+    }
+#endif
+    policy_dense_panels_with<In, Out, Relu, Width, PolicyFmaStep>(w, b, x, y);
+  }
+}
+
+// Position of W[j][i] (output j, input i) in a layer's panel layout of the given width.
+constexpr long policy_panel_index(int in, int out, int i, int j,
+                                  int panel_width = kPolicyPanelWidth) noexcept {
+  const int panel = j / panel_width;
+  const int first = panel * panel_width;
+  const int width = out - first < panel_width ? out - first : panel_width;
   return static_cast<long>(first) * in + static_cast<long>(i) * width + (j - first);
 }
 
