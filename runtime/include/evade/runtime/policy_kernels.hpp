@@ -52,7 +52,8 @@ constexpr const char* policy_arithmetic_name(PolicyArithmetic a) noexcept {
 
 // The arithmetic of a name; false (and *out unchanged) for any other text.
 inline bool find_policy_arithmetic(const char* name, PolicyArithmetic* out) noexcept {
-  for (const PolicyArithmetic a : {PolicyArithmetic::kStrict, PolicyArithmetic::kFma}) {
+  for (int index = 0; index < 2; ++index) {
+    const PolicyArithmetic a = static_cast<PolicyArithmetic>(index);
     const char* n = policy_arithmetic_name(a);
     int k = 0;
     while (n[k] != '\0' && name[k] == n[k]) ++k;
