@@ -1,5 +1,6 @@
 # evade_add_policy(TARGET <target> MODEL <file.safetensors> [NAME <identifier>]
-#                  [SAFETY_FILTER [SAFETY_FILTER_PARAMS <params.json>]])
+#                  [SAFETY_FILTER [SAFETY_FILTER_PARAMS <params.json>]]
+#                  [ARITHMETIC strict|fma] [PANEL_WIDTH <n>])
 #
 # Generates the inference code of a policy model file at build time with evade-codegen and makes
 # <target> a static library of it, linking evade::runtime. Code includes "<NAME>.hpp" (and, in
@@ -7,10 +8,12 @@
 # The code is regenerated whenever the model file, the parameter file or the generator changes.
 # SAFETY_FILTER: controller_step() runs the predictive safety filter on the policy's command
 # (evade-codegen --safety-filter), with the parameters of SAFETY_FILTER_PARAMS or, without it, the
-# runtime's defaults (= models/safety_filter.json). Works in the evade tree and, after
+# runtime's defaults (= models/safety_filter.json). ARITHMETIC: evade-codegen --arithmetic (the
+# dense layers' multiply-add, docs/arithmetic.md; default strict); PANEL_WIDTH: --panel-width
+# (outputs per weight panel, default 32; the bits do not depend on it). Works in the evade tree and, after
 # find_package(evade), in any other project (docs/codegen.md).
 function(evade_add_policy)
-  cmake_parse_arguments(PARSE_ARGV 0 ARG "SAFETY_FILTER" "TARGET;MODEL;NAME;SAFETY_FILTER_PARAMS" "")
+  cmake_parse_arguments(PARSE_ARGV 0 ARG "SAFETY_FILTER" "TARGET;MODEL;NAME;SAFETY_FILTER_PARAMS;ARITHMETIC;PANEL_WIDTH" "")
   if(ARG_UNPARSED_ARGUMENTS)
     message(FATAL_ERROR "evade_add_policy: unexpected arguments: ${ARG_UNPARSED_ARGUMENTS}")
   endif()
@@ -47,11 +50,21 @@ function(evade_add_policy)
       set(filter_depends "${params}")
     endif()
   endif()
+  set(variant_args "")
+  if(ARG_ARITHMETIC)
+    if(NOT ARG_ARITHMETIC MATCHES "^(strict|fma)$")
+      message(FATAL_ERROR "evade_add_policy: ARITHMETIC '${ARG_ARITHMETIC}' is not strict or fma")
+    endif()
+    list(APPEND variant_args --arithmetic ${ARG_ARITHMETIC})
+  endif()
+  if(ARG_PANEL_WIDTH)
+    list(APPEND variant_args --panel-width ${ARG_PANEL_WIDTH})
+  endif()
   add_custom_command(
     OUTPUT ${outputs}
     COMMAND "${CMAKE_COMMAND}" -E make_directory "${dir}"
     COMMAND "$<TARGET_FILE:evade::evade-codegen>" "${model}" --name "${ARG_NAME}" --out "${dir}"
-            ${filter_args}
+            ${filter_args} ${variant_args}
     DEPENDS "${model}" ${filter_depends} evade::evade-codegen
     COMMENT "evade-codegen: ${ARG_NAME} from ${ARG_MODEL}"
     VERBATIM)
@@ -60,6 +73,10 @@ function(evade_add_policy)
   target_include_directories(${ARG_TARGET} PUBLIC "$<BUILD_INTERFACE:${dir}>")
   target_link_libraries(${ARG_TARGET} PUBLIC evade::runtime)
   target_compile_features(${ARG_TARGET} PUBLIC cxx_std_17)
+  if(NOT ARG_ARITHMETIC)
+    set(ARG_ARITHMETIC strict)
+  endif()
   set_target_properties(${ARG_TARGET} PROPERTIES EVADE_POLICY_NAME "${ARG_NAME}"
-                                                 EVADE_POLICY_DIR "${dir}")
+                                                 EVADE_POLICY_DIR "${dir}"
+                                                 EVADE_POLICY_ARITHMETIC "${ARG_ARITHMETIC}")
 endfunction()

@@ -18,3 +18,11 @@ evade_warnings(evade_shipped_policy_filtered)
 if(EVADE_HOST_NATIVE)
   target_compile_options(evade_shipped_policy_filtered PRIVATE -march=native)
 endif()
+
+# The same model in the fma arithmetic (docs/arithmetic.md: each dense-layer multiply-add fused),
+# for the tests, the bit-exactness matrix and BM_PolicyGenerated/fma.
+evade_add_policy(TARGET evade_shipped_policy_fma MODEL policy.safetensors ARITHMETIC fma)
+evade_warnings(evade_shipped_policy_fma)
+if(EVADE_HOST_NATIVE)
+  target_compile_options(evade_shipped_policy_fma PRIVATE -march=native)
+endif()

@@ -7,8 +7,14 @@
 #     g++, clang++          x {-O0, -O2, -O3, -Os} x {-march=x86-64, -march=native}
 #     aarch64-linux-gnu-g++ x {-O0, -O2, -O3, -Os}, run under qemu-aarch64
 #     arm-linux-gnueabihf-g++ x {-O0, -O2, -O3, -Os} (+ -O3 for Cortex-A7 with FMA), qemu-arm
+# A policy generated with --arithmetic fma (its header says kFma) also runs its software fused
+# multiply-add (-DEVADE_FMA_SOFTWARE) with g++, clang++ and aarch64, and its -march=x86-64 build
+# (which picks the target("fma") kernels at run time) under qemu-x86_64 -cpu Nehalem, a CPU
+# without FMA, where it must fall back to the software path; 32-bit Arm without VFPv4 is software
+# anyway, the Cortex-A7 build the vfma instruction.
 # Controls (shows the check can fail): the same code with the strict-FP pragmas compiled out,
-# on targets where the compiler contracts by default, must NOT match.
+# on targets where the compiler contracts by default, must NOT match; for an fma policy, also the
+# runtime with its fused multiply-add replaced by a rounded product and sum.
 # A cross target whose compiler or qemu is missing is skipped and listed as SKIPPED. Exit status:
 # 1 if a configuration failed (or a control matched); else 77 (CTest's SKIP_RETURN_CODE) if a
 # target group was skipped, or 1 instead with CI=true (.ci/run: set-up installs every target);
@@ -45,6 +51,24 @@ cat >>"$control_include/evade/runtime/strict_fp.hpp" <<'EOF'
 #define EVADE_STRICT_FP_END
 #define EVADE_STRICT_FP_FILE
 EOF
+
+# The runtime with the fma arithmetic's multiply-add unfused (a * b + c, strict), for the controls.
+unfused_include="$work/unfused-include"
+rm -rf "$unfused_include"
+cp -r "$runtime_include" "$unfused_include"
+sed -i -e 's/return __builtin_fmaf(a, b, c);/return a * b + c;/' \
+  -e 's/return policy_fmaf_software(a, b, c);/return a * b + c;/' \
+  "$unfused_include/evade/runtime/fused_multiply_add.hpp"
+sed -i -e 's/return __builtin_fmaf(w, x, acc);/return acc + w * x;/' \
+  -e 's/return policy_fmaf(w, x, acc);/return acc + w * x;/' \
+  -e 's/return policy_fmaf_software(w, x, acc);/return acc + w * x;/' \
+  "$unfused_include/evade/runtime/policy_kernels.hpp"
+if ! grep -q 'return acc + w \* x;' "$unfused_include/evade/runtime/policy_kernels.hpp" ||
+    grep -q '__builtin_fmaf(' "$unfused_include/evade/runtime/policy_kernels.hpp" \
+      "$unfused_include/evade/runtime/fused_multiply_add.hpp"; then
+  echo "bitexact_matrix: could not unfuse the runtime's multiply-add for the fma control" >&2
+  exit 1
+fi
 
 # build_and_run LABEL EXPECT(match|differ) DIR NAME INCLUDE RUNNER COMPILER FLAGS...
 build_and_run() {
@@ -86,7 +110,9 @@ for spec in "$@"; do
     echo "bitexact_matrix: $dir/$name.cpp or ${name}_golden.hpp missing" >&2
     exit 2
   fi
-  echo "== $name ($dir)"
+  fma=0
+  if grep -q 'kArithmetic = evade::PolicyArithmetic::kFma;' "$dir/$name.hpp"; then fma=1; fi
+  echo "== $name ($dir)$( ((fma)) && echo ', arithmetic fma')"
   for compiler in g++ clang++; do
     for march in x86-64 native; do
       for opt in -O0 -O2 -O3 -Os; do
@@ -113,6 +139,28 @@ for spec in "$@"; do
       -mcpu=cortex-a7 -mfpu=neon-vfpv4
   else
     skipped+=("32-bit Arm for $name (arm-linux-gnueabihf-g++ or qemu-arm missing: apt-get install g++-arm-linux-gnueabihf qemu-user)")
+  fi
+
+  if ((fma)); then
+    for compiler in g++ clang++; do
+      build_and_run "$compiler -O2 -march=x86-64 software fma" match "$dir" "$name" \
+        "$runtime_include" "" "$compiler" -O2 -march=x86-64 -DEVADE_FMA_SOFTWARE
+    done
+    if have qemu-x86_64; then
+      build_and_run "g++ -O3 -march=x86-64 (qemu-x86_64 -cpu Nehalem: no FMA)" match "$dir" \
+        "$name" "$runtime_include" "qemu-x86_64 -cpu Nehalem" g++ -O3 -march=x86-64
+    else
+      skipped+=("x86-64 without FMA for $name (qemu-x86_64 missing: apt-get install qemu-user)")
+    fi
+    if have aarch64-linux-gnu-g++ && have qemu-aarch64; then
+      build_and_run "aarch64-linux-gnu-g++ -O2 software fma (qemu)" match "$dir" "$name" \
+        "$runtime_include" "qemu-aarch64 -L /usr/aarch64-linux-gnu" aarch64-linux-gnu-g++ -O2 \
+        -DEVADE_FMA_SOFTWARE
+    fi
+    build_and_run "CONTROL g++ -O3 -march=native, fma unfused" differ "$dir" "$name" \
+      "$unfused_include" "" g++ -O3 -march=native
+    build_and_run "CONTROL g++ -O2 -march=x86-64 software fma, fma unfused" differ "$dir" \
+      "$name" "$unfused_include" "" g++ -O2 -march=x86-64 -DEVADE_FMA_SOFTWARE
   fi
 
   # Controls: without the pragmas, compilers that contract by default must change the bits.

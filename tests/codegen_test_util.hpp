@@ -93,4 +93,24 @@ inline float from_bits(uint32_t b) {
   return f;
 }
 
+// The values of the generated array `static const float NAME[...] = {...}` in source, parsed
+// back from their hexfloat literals (separated by ", " and line breaks; strtof reads each up to
+// its 'f'). Empty if there is no such array.
+inline std::vector<float> float_array_literals(const std::string& source, const std::string& name) {
+  std::vector<float> values;
+  const size_t start = source.find("static const float " + name + "[");
+  if (start == std::string::npos) return values;
+  const size_t open = source.find("{\n", start);
+  const size_t close = source.find("\n};", open);
+  const std::string body = source.substr(open + 2, close - open - 2);
+  const char* at = body.c_str();
+  while (const char* hex = std::strstr(at, "0x")) {
+    const char* begin = hex > body.c_str() && hex[-1] == '-' ? hex - 1 : hex;
+    char* end = nullptr;
+    values.push_back(std::strtof(begin, &end));
+    at = end;
+  }
+  return values;
+}
+
 }  // namespace codegen_test

@@ -17,10 +17,16 @@ add_custom_command(
   VERBATIM)
 evade_add_policy(TARGET codegen_test_rich MODEL ${EVADE_TEST_RICH_MODEL})
 evade_warnings(codegen_test_rich)
+# The same model in the fma arithmetic with panels of 16 (partial panels of 8 in both layers).
+evade_add_policy(TARGET codegen_test_rich_fma MODEL ${EVADE_TEST_RICH_MODEL} ARITHMETIC fma
+                 PANEL_WIDTH 16)
+evade_warnings(codegen_test_rich_fma)
 
 evade_add_test(test_codegen
   SOURCES test_codegen.cpp test_codegen_cli.cpp test_generated_policy.cpp test_codegen_filter.cpp
-  LIBS evade::codegen evade_shipped_policy evade_shipped_policy_filtered codegen_test_rich)
+          test_codegen_fma.cpp
+  LIBS evade::codegen evade_shipped_policy evade_shipped_policy_filtered codegen_test_rich
+       evade_shipped_policy_fma codegen_test_rich_fma)
 target_compile_definitions(test_codegen PRIVATE EVADE_TEST_RICH_MODEL="${EVADE_TEST_RICH_MODEL}")
 add_dependencies(test_codegen evade-codegen)
 
@@ -38,7 +44,9 @@ add_test(NAME codegen_bitexact_matrix
   COMMAND ${CMAKE_SOURCE_DIR}/scripts/bitexact_matrix.sh --work ${CMAKE_CURRENT_BINARY_DIR}/bitexact
           $<TARGET_PROPERTY:evade_shipped_policy,EVADE_POLICY_DIR>:evade_shipped_policy
           $<TARGET_PROPERTY:codegen_test_rich,EVADE_POLICY_DIR>:codegen_test_rich
-          $<TARGET_PROPERTY:evade_shipped_policy_filtered,EVADE_POLICY_DIR>:evade_shipped_policy_filtered)
+          $<TARGET_PROPERTY:evade_shipped_policy_filtered,EVADE_POLICY_DIR>:evade_shipped_policy_filtered
+          $<TARGET_PROPERTY:evade_shipped_policy_fma,EVADE_POLICY_DIR>:evade_shipped_policy_fma
+          $<TARGET_PROPERTY:codegen_test_rich_fma,EVADE_POLICY_DIR>:codegen_test_rich_fma)
 # A missing cross compiler or qemu shows as SKIPPED (exit 77); with CI=true it fails instead.
 set_tests_properties(codegen_bitexact_matrix PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 

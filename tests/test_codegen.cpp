@@ -156,21 +156,7 @@ TEST(GeneratedText, WeightLiteralsAreTheModelsValuesInPanelLayout) {
   const evade::PolicyModel model = evade::make_random_policy("paper", {40, 24}, 9, true);
   const evade::GeneratedSources g = generate(evade::policy_to_safetensors(model));
   const auto array_values = [&](const std::string& name) {
-    const size_t start = g.source.find("static const float " + name + "[");
-    EXPECT_NE(start, std::string::npos) << name;
-    const size_t open = g.source.find("{\n", start);
-    const size_t close = g.source.find("\n};", open);
-    std::vector<float> values;
-    const std::string body = g.source.substr(open + 2, close - open - 2);
-    // Literals are separated by ", " and line breaks; strtof reads each up to its 'f'.
-    const char* at = body.c_str();
-    while (const char* hex = std::strstr(at, "0x")) {
-      const char* begin = hex > body.c_str() && hex[-1] == '-' ? hex - 1 : hex;
-      char* end = nullptr;
-      values.push_back(std::strtof(begin, &end));
-      at = end;
-    }
-    return values;
+    return codegen_test::float_array_literals(g.source, name);
   };
   const auto expect_panels = [&](const std::string& name, const std::vector<float>& w, int out,
                                  int in) {

@@ -80,8 +80,31 @@ TEST(CodegenCli, RefusesBadArgumentsAndNames) {
       {"empty name", w.model + " --name ''" + ok, "is empty"},
       {"--out missing", w.model + " --name p --out " + w.dir.file("absent"), "no such directory"},
       {"--out is a file", w.model + " --name p --out " + w.model, "not a directory"},
+      {"unknown arithmetic", w.model + " --name p --arithmetic fmaa" + ok,
+       "--arithmetic 'fmaa': must be strict or fma"},
+      {"arithmetic in capitals", w.model + " --name p --arithmetic FMA" + ok, "--arithmetic 'FMA'"},
+      {"empty arithmetic", w.model + " --name p --arithmetic ''" + ok, "--arithmetic ''"},
+      {"panel width 0", w.model + " --name p --panel-width 0" + ok, "--panel-width"},
+      {"panel width 257", w.model + " --name p --panel-width 257" + ok, "--panel-width"},
+      {"panel width not a number", w.model + " --name p --panel-width x" + ok, "--panel-width"},
   };
   for (const BadCase& c : cases) expect_refused(w, c);
+}
+
+TEST(CodegenCli, ArithmeticAndPanelWidth) {
+  Workspace w;
+  const RunResult r =
+      codegen(w.dir, w.model + " --name p --out " + w.out + " --arithmetic fma --panel-width 16");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string header = codegen_test::read_text(w.out + "/p.hpp");
+  EXPECT_NE(header.find("kArithmetic = evade::PolicyArithmetic::kFma;"), std::string::npos);
+  EXPECT_NE(header.find("--arithmetic fma --panel-width 16"), std::string::npos);  // regenerate
+  EXPECT_NE(codegen_test::read_text(w.out + "/p.cpp").find("constexpr int kPanelWidth = 16;"),
+            std::string::npos);
+  ASSERT_EQ(codegen(w.dir, w.model + " --name q --out " + w.out + " --arithmetic strict").status,
+            0);
+  EXPECT_NE(codegen_test::read_text(w.out + "/q.hpp").find("evade::PolicyArithmetic::kStrict;"),
+            std::string::npos);
 }
 
 TEST(CodegenCli, RefusesAnUnwritableOutputDirectory) {

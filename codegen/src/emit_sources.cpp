@@ -45,6 +45,28 @@ std::string comment_lines(const std::string& label, const std::string& text, siz
 
 std::string filter_comment(const EmitInput& in);
 
+// The comment block's "Arithmetic" lines (and the panel width when it is not the default).
+std::string arithmetic_comment(const EmitInput& in) {
+  std::string s;
+  if (in.arithmetic == PolicyArithmetic::kFma) {
+    s += "// Arithmetic     fma (docs/arithmetic.md): IEEE-754 binary32; each multiply-add of a "
+         "dense\n";
+    s += "//                layer is one fused multiply-add, fma(w, x, acc), rounded once; every "
+         "other\n";
+    s +=
+        "//                + - * / rounded, no other contraction; bit-identical to the reference\n";
+    s += "//                evaluator (policy_eval.hpp) in PolicyArithmetic::kFma.\n";
+  } else {
+    s += "// Arithmetic     docs/arithmetic.md: IEEE-754 binary32, every + - * / rounded, no\n";
+    s += "//                contraction; bit-identical to the reference evaluator "
+         "(policy_eval.hpp).\n";
+  }
+  if (in.panel_width != kPolicyPanelWidth)
+    s += "// Weights        panels of " + str(in.panel_width) +
+         " outputs (--panel-width; the bits do not depend on it)\n";
+  return s;
+}
+
 // The comment block every generated file starts with.
 std::string comment_block(const EmitInput& in, const std::string& file, const std::string& what) {
   const PolicyModel& m = in.policy->model();
@@ -77,9 +99,7 @@ std::string comment_block(const EmitInput& in, const std::string& file, const st
   // The commit comes from the file's metadata: escaped and cut, it cannot end the comment.
   if (!m.git_commit.empty())
     s += "// Trained at     commit \"" + cpp_string_body(m.git_commit.substr(0, 64)) + "\"\n";
-  s += "// Arithmetic     docs/arithmetic.md: IEEE-754 binary32, every + - * / rounded, no\n";
-  s += "//                contraction; bit-identical to the reference evaluator "
-       "(policy_eval.hpp).\n";
+  s += arithmetic_comment(in);
   if (in.filter) s += filter_comment(in);
   return s;
 }
@@ -175,15 +195,15 @@ void append_float_array(std::string* s, const std::string& name, const std::stri
 // A layer's weights (input-major wt [in][out]) in the runtime's panel layout, one comment per
 // panel and every input's values starting on a new line.
 void append_panel_weights(std::string* s, const std::string& name, const std::string& size,
-                          const std::vector<float>& wt, int in, int out,
+                          const std::vector<float>& wt, int in, int out, int panel_width,
                           const std::string& comment) {
   *s += "// " + comment + "\n";
   *s += "alignas(64) static const float " + name + "[" + size + "] = {\n";
   std::vector<float> row;
-  for (int first = 0; first < out; first += kPolicyPanelWidth) {
-    const int width = out - first < kPolicyPanelWidth ? out - first : kPolicyPanelWidth;
+  for (int first = 0; first < out; first += panel_width) {
+    const int width = out - first < panel_width ? out - first : panel_width;
     const int lines = (width + kValuesPerLine - 1) / kValuesPerLine;
-    *s += "    // panel " + str(first / kPolicyPanelWidth) + ": outputs " + str(first) + ".." +
+    *s += "    // panel " + str(first / panel_width) + ": outputs " + str(first) + ".." +
           str(first + width - 1) + ", inputs 0.." + str(in - 1) + ", " + str(lines) +
           (lines == 1 ? " line" : " lines") + " per input\n";
     for (int i = 0; i < in; ++i) {
@@ -230,6 +250,7 @@ std::string emit_header(const EmitInput& in) {
 #pragma once
 
 #include "evade/runtime/observation.hpp"
+#include "evade/runtime/policy_kernels.hpp"
 )";
   if (in.filter) s += "#include \"evade/runtime/safety_filter.hpp\"\n";
   s += "\n";
@@ -246,6 +267,9 @@ std::string emit_header(const EmitInput& in) {
   for (size_t k = 0; k < m.hidden.size(); ++k)
     s += "constexpr int " + hidden_const(k) + " = " + str(m.hidden[k]) + ";\n";
   s += "constexpr bool kHasObsNorm = " + std::string(m.has_obs_norm ? "true" : "false") + ";\n";
+  s += std::string("constexpr evade::PolicyArithmetic kArithmetic = evade::PolicyArithmetic::") +
+       (in.arithmetic == PolicyArithmetic::kFma ? "kFma;  // dense layers: fused multiply-add\n"
+                                                : "kStrict;  // every + and * rounded\n");
   s += "constexpr float kActionScale = " + hexfloat_literal(static_cast<float>(m.action_scale)) +
        ";  // rad/s per unit action\n\n";
   if (in.filter) s += emit_filter_config(*in.filter);
@@ -322,11 +346,14 @@ std::string emit_source(const EmitInput& in) {
   s += "#include \"evade/runtime/det_tanh.hpp\"\n";
   s += "#include \"evade/runtime/policy_kernels.hpp\"\n\n";
   s += "namespace " + n + " {\n\n";
-  s += "static_assert(evade::kPolicyPanelWidth == " + str(kPolicyPanelWidth) + ",\n";
-  s += "              \"the weights below are laid out in panels of " + str(kPolicyPanelWidth) +
-       " outputs: regenerate\");\n\n";
+  s += "// Outputs per weight panel (--panel-width) and the dense layers' multiply-add "
+       "(--arithmetic).\n";
+  s += "constexpr int kPanelWidth = " + str(in.panel_width) + ";\n";
+  s += std::string("static_assert(kArithmetic == evade::PolicyArithmetic::") +
+       (in.arithmetic == PolicyArithmetic::kFma ? "kFma" : "kStrict") + ", \"" + n +
+       ".hpp and .cpp disagree: regenerate\");\n\n";
   s += "// Weights are laid out for evade::policy_dense_panels: the outputs in panels of " +
-       str(kPolicyPanelWidth) + "\n";
+       str(in.panel_width) + "\n";
   s += "// (the last may be narrower), each panel input-major [inputs][panel width], panels one\n";
   s += "// after the other; element W[j][i] (output j, input i) is at policy_panel_index(in, out, "
        "i, j).\n\n";
@@ -349,7 +376,7 @@ std::string emit_source(const EmitInput& in) {
     append_float_array(&s, layer_name(k) + "Bias", hidden_const(k), m.biases[k], what + " Bias.");
     append_panel_weights(&s, layer_name(k) + "Weights", in_const + " * " + hidden_const(k),
                          p.hidden_weights_t(static_cast<int>(k)), in_dim, m.hidden[k],
-                         what + " Weights, panel layout.");
+                         in.panel_width, what + " Weights, panel layout.");
     s += "\n";
     in_const = hidden_const(k);
     in_dim = m.hidden[k];
@@ -357,7 +384,7 @@ std::string emit_source(const EmitInput& in) {
   const std::string head = "Head mu: " + in_const + " -> kActDim, no activation.";
   append_float_array(&s, "kMuBias", "kActDim", m.mu_b, head + " Bias.");
   append_panel_weights(&s, "kMuWeights", in_const + " * kActDim", p.mu_weights_t(), in_dim,
-                       m.act_dim, head + " Weights, panel layout.");
+                       m.act_dim, in.panel_width, head + " Weights, panel layout.");
   s += "\n";
 
   // One function per layer (EVADE_NOINLINE: see policy_kernels.hpp).
@@ -366,14 +393,15 @@ std::string emit_source(const EmitInput& in) {
   for (size_t k = 0; k < m.hidden.size(); ++k) {
     s += "EVADE_NOINLINE static void layer" + str(static_cast<long>(k)) +
          "(const float* x, float* y) noexcept {\n";
-    s += "  evade::policy_dense_panels<" + in_const + ", " + hidden_const(k) + ", true>(" +
-         layer_name(k) + "Weights, " + layer_name(k) + "Bias, x, y);\n";
+    s += "  evade::policy_dense_panels<" + in_const + ", " + hidden_const(k) +
+         ", true, kArithmetic, kPanelWidth>(" + layer_name(k) + "Weights, " + layer_name(k) +
+         "Bias, x, y);\n";
     s += "}\n\n";
     in_const = hidden_const(k);
   }
   s += "EVADE_NOINLINE static void mu_head(const float* x, float* y) noexcept {\n";
   s += "  evade::policy_dense_panels<" + in_const +
-       ", kActDim, false>(kMuWeights, kMuBias, x, y);\n";
+       ", kActDim, false, kArithmetic, kPanelWidth>(kMuWeights, kMuBias, x, y);\n";
   s += "}\n\n";
 
   if (in.filter) {

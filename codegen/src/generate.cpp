@@ -66,15 +66,18 @@ GeneratedSources generate_sources(const SafetensorsFile& file, const std::string
                                   const std::string& model_file_name, const std::string& name,
                                   const std::vector<std::string>& command,
                                   const SafetyFilterConfig* filter,
-                                  const std::string& filter_params) {
+                                  const std::string& filter_params, const CodegenVariant& variant) {
   check_name(name);
+  if (variant.panel_width < 1 || variant.panel_width > kPolicyMaxPanelWidth)
+    throw CodegenError("--panel-width " + std::to_string(variant.panel_width) + " is outside 1.." +
+                       std::to_string(kPolicyMaxPanelWidth));
   const PolicyModel model = policy_from_safetensors(file, source);
   check_size(model, source);
   if (filter && model.act_dim != ur5e::kNumJoints)
     throw CodegenError(source + ": --safety-filter needs " + std::to_string(ur5e::kNumJoints) +
                        " actions (the UR5e's joints), the model has " +
                        std::to_string(model.act_dim));
-  const PreparedPolicy prepared(model);
+  const PreparedPolicy prepared(model, variant.arithmetic);
   const GoldenSet golden = make_golden_set(prepared, filter);
   EmitInput input;
   input.name = name;
@@ -86,12 +89,17 @@ GeneratedSources generate_sources(const SafetensorsFile& file, const std::string
   input.golden = &golden;
   input.filter = filter;
   input.filter_params = filter_params;
+  input.arithmetic = variant.arithmetic;
+  input.panel_width = variant.panel_width;
   return emit_sources(input);
 }
 
 std::vector<std::string> run_codegen(const CodegenOptions& options) {
   check_name(options.name);
   check_out_dir(options.out_dir);
+  if (options.panel_width < 1 || options.panel_width > kPolicyMaxPanelWidth)
+    throw CodegenError("--panel-width " + std::to_string(options.panel_width) + " is outside 1.." +
+                       std::to_string(kPolicyMaxPanelWidth));
   if (!options.safety_filter_params.empty() && !options.safety_filter)
     throw CodegenError("--safety-filter-params needs --safety-filter");
   SafetyFilterConfig filter;  // defaults = models/safety_filter.json
@@ -103,7 +111,8 @@ std::vector<std::string> run_codegen(const CodegenOptions& options) {
   const SafetensorsFile file = read_safetensors(options.model_path);
   const GeneratedSources sources =
       generate_sources(file, options.model_path, base_name(options.model_path), options.name,
-                       options.command, options.safety_filter ? &filter : nullptr, filter_params);
+                       options.command, options.safety_filter ? &filter : nullptr, filter_params,
+                       CodegenVariant{options.arithmetic, options.panel_width});
   const std::string stem = options.out_dir + "/" + options.name;
   const std::vector<std::pair<std::string, std::string>> files = {
       {stem + ".hpp", sources.header},

@@ -20,7 +20,8 @@ std::vector<float> transpose(const std::vector<float>& w, int rows, int cols) {
   return t;
 }
 
-PreparedPolicy::PreparedPolicy(const PolicyModel& model) : model_(model) {
+PreparedPolicy::PreparedPolicy(const PolicyModel& model, PolicyArithmetic arithmetic)
+    : model_(model) {
   ObsLayoutInfo layout{};
   if (!find_obs_layout(model_.layout_name.c_str(), &layout))
     throw std::invalid_argument("PreparedPolicy: unknown observation layout '" +
@@ -63,6 +64,7 @@ PreparedPolicy::PreparedPolicy(const PolicyModel& model) : model_(model) {
   }
   view_.obs_clip = static_cast<float>(model_.obs_clip);
   view_.action_scale = static_cast<float>(model_.action_scale);
+  view_.arithmetic = arithmetic;
   if (!policy_view_consistent(view_))
     throw std::invalid_argument("PreparedPolicy: the model's sizes do not match layout '" +
                                 model_.layout_name + "' and " + std::to_string(kActionDim) +

@@ -8,6 +8,7 @@
 
 #include "evade/codegen/golden.hpp"
 #include "evade/codegen/prepared_policy.hpp"
+#include "evade/runtime/policy_kernels.hpp"
 #include "evade/runtime/safety_filter.hpp"
 
 namespace evade {
@@ -27,6 +28,11 @@ struct EmitInput {
   // and the files are exactly those of a generator without the option).
   const SafetyFilterConfig* filter = nullptr;
   std::string filter_params;  // their file name for the comment block, "" = the defaults
+  // --arithmetic (docs/arithmetic.md; the golden set must be computed in it too) and
+  // --panel-width (outputs per panel of the weight layout). The defaults give exactly the files of
+  // a generator without these options.
+  PolicyArithmetic arithmetic = PolicyArithmetic::kStrict;
+  int panel_width = kPolicyPanelWidth;
 };
 
 struct GeneratedSources {

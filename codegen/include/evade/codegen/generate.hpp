@@ -27,16 +27,27 @@ struct CodegenOptions {
   std::vector<std::string> command;  // argv, for the "regenerate with" comment
   bool safety_filter = false;        // --safety-filter: controller_step() runs the filter
   std::string safety_filter_params;  // --safety-filter-params FILE ("" = SafetyFilterConfig{})
+  PolicyArithmetic arithmetic = PolicyArithmetic::kStrict;  // --arithmetic strict|fma
+  int panel_width = kPolicyPanelWidth;                      // --panel-width N
+};
+
+// What the generated code computes beside the model itself: the multiply-add arithmetic and
+// the weights' panel width (1..kPolicyMaxPanelWidth).
+struct CodegenVariant {
+  PolicyArithmetic arithmetic = PolicyArithmetic::kStrict;
+  int panel_width = kPolicyPanelWidth;
 };
 
 // Validates the name and the parsed file (source names it in messages) and returns the sources.
 // With filter != nullptr, controller_step() runs the safety filter with it (filter_params: the
-// parameter file's name for the comment block, "" = the runtime's defaults).
+// parameter file's name for the comment block, "" = the runtime's defaults). A panel width out of
+// range is a CodegenError.
 GeneratedSources generate_sources(const SafetensorsFile& file, const std::string& source,
                                   const std::string& model_file_name, const std::string& name,
                                   const std::vector<std::string>& command,
                                   const SafetyFilterConfig* filter = nullptr,
-                                  const std::string& filter_params = "");
+                                  const std::string& filter_params = "",
+                                  const CodegenVariant& variant = CodegenVariant{});
 
 // Everything evade-codegen does: checks, reads, generates, and writes the three files into
 // out_dir all or nothing. Returns their paths. Throws CodegenError, ModelFileError,

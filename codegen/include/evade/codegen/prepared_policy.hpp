@@ -14,8 +14,10 @@ namespace evade {
 class PreparedPolicy {
  public:
   // The model must be valid (as read_policy_model returns it); throws std::invalid_argument if
-  // its sizes do not chain up or its layout is unknown.
-  explicit PreparedPolicy(const PolicyModel& model);
+  // its sizes do not chain up or its layout is unknown. arithmetic: how eval() rounds the dense
+  // layers' multiply-adds (docs/arithmetic.md), as the generated code of that arithmetic does.
+  explicit PreparedPolicy(const PolicyModel& model,
+                          PolicyArithmetic arithmetic = PolicyArithmetic::kStrict);
   // The view points into this object: neither copyable nor movable.
   PreparedPolicy(const PreparedPolicy&) = delete;
   PreparedPolicy& operator=(const PreparedPolicy&) = delete;

@@ -117,7 +117,7 @@ inline void policy_controller_step(const PolicyView& v, const RawInputs& in, Obs
                                    float* obs, FkResult<float>* fk, float* scratch,
                                    float* qdot_cmd) noexcept {
   build_observation(v.layout, in, state, obs, fk);
-  float action[kActionDim];
+  float action[kActionDim] = {};  // policy_eval writes act_dim of them (GCC cannot see it)
   policy_eval(v, obs, action, scratch);
   obs_state_record_action(state, action);
   for (int j = 0; j < v.act_dim; ++j) qdot_cmd[j] = action[j] * v.action_scale;

@@ -66,13 +66,18 @@ inline bool find_policy_arithmetic(const char* name, PolicyArithmetic* out) noex
 }
 
 // The multiply-add step in each implementation; all of one arithmetic give the same bits.
+// kInstruction: apply() is the fused multiply-add instruction (the Cortex-M panel kernel below
+// may stand in for it).
 struct PolicyStrictStep {
+  static constexpr bool kInstruction = false;
   static float apply(float acc, float w, float x) noexcept { return acc + w * x; }
 };
 struct PolicyFmaStep {  // the instruction where the target has one, else software
+  static constexpr bool kInstruction = EVADE_FMA_HARDWARE != 0;
   static float apply(float acc, float w, float x) noexcept { return policy_fmaf(w, x, acc); }
 };
 struct PolicyFmaSoftwareStep {
+  static constexpr bool kInstruction = false;
   static float apply(float acc, float w, float x) noexcept {
     return policy_fmaf_software(w, x, acc);
   }
@@ -81,6 +86,7 @@ struct PolicyFmaSoftwareStep {
 // Inlined into an EVADE_FMA_X86_TARGET function, __builtin_fmaf is the vfmadd instruction
 // (anywhere else it would be a call to the C library's fmaf, which glibc rounds correctly too).
 struct PolicyFmaX86Step {
+  static constexpr bool kInstruction = false;
   static float apply(float acc, float w, float x) noexcept { return __builtin_fmaf(w, x, acc); }
 };
 #endif
@@ -144,10 +150,65 @@ inline void policy_dense_input_major(
   policy_dense_input_major_with<PolicyFmaStep>(in, out, wt, b, x, y, relu);
 }
 
+#if defined(__GNUC__) && defined(__arm__) && defined(__ARM_ARCH_PROFILE) &&         \
+    __ARM_ARCH_PROFILE == 'M' && defined(__ARM_FEATURE_FMA) && defined(__ARM_FP) && \
+    (__ARM_FP & 4) && !defined(EVADE_NO_ASM_KERNELS)
+#define EVADE_CORTEX_M_FMA_PANEL 1
+// Cortex-M4F / M7 (FPv4-SP / FPv5, 32 single-precision registers), fma: one panel of 16 outputs
+// with the accumulators in s0-s15 for the whole input loop, the input in s16 and the weights
+// loaded 8 at a time into s17-s24 (vldmia). Per input 2 + 2 loads, 16 vfma.f32 and the loop: 21
+// instructions for 16 multiply-adds, where GCC's code of the same loop takes 36 (a vldr per
+// weight). vfma.f32 Sd, Sn, Sm is Sd + Sn * Sm rounded once: the same operation, order and bits
+// as the C loop (the golden vectors check it on the target).
+inline void policy_panel16_fma_cortex_m(const float* wp, const float* b, const float* x, float* y,
+                                        int in) noexcept {
+  asm volatile(
+      "vldmia %[b], {s0-s15}\n"
+      "1:\n"
+      "vldmia %[x]!, {s16}\n"
+      "vldmia %[w]!, {s17-s24}\n"
+      "vfma.f32 s0, s17, s16\n"
+      "vfma.f32 s1, s18, s16\n"
+      "vfma.f32 s2, s19, s16\n"
+      "vfma.f32 s3, s20, s16\n"
+      "vfma.f32 s4, s21, s16\n"
+      "vfma.f32 s5, s22, s16\n"
+      "vfma.f32 s6, s23, s16\n"
+      "vfma.f32 s7, s24, s16\n"
+      "vldmia %[w]!, {s17-s24}\n"
+      "vfma.f32 s8, s17, s16\n"
+      "vfma.f32 s9, s18, s16\n"
+      "vfma.f32 s10, s19, s16\n"
+      "vfma.f32 s11, s20, s16\n"
+      "vfma.f32 s12, s21, s16\n"
+      "vfma.f32 s13, s22, s16\n"
+      "vfma.f32 s14, s23, s16\n"
+      "vfma.f32 s15, s24, s16\n"
+      "subs %[n], %[n], #1\n"
+      "bne 1b\n"
+      "vstmia %[y], {s0-s15}\n"
+      : [w] "+r"(wp), [x] "+r"(x), [n] "+r"(in)
+      : [b] "r"(b), [y] "r"(y)
+      : "s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "s12", "s13",
+        "s14", "s15", "s16", "s17", "s18", "s19", "s20", "s21", "s22", "s23", "s24", "cc",
+        "memory");
+}
+#else
+#define EVADE_CORTEX_M_FMA_PANEL 0
+#endif
+
 // One panel: Width outputs, weights wp [In][Width].
 template <int In, int Width, bool Relu, typename Step>
 EVADE_ALWAYS_INLINE inline void policy_dense_panel(const float* wp, const float* b, const float* x,
                                                    float* y) noexcept {
+#if EVADE_CORTEX_M_FMA_PANEL
+  if constexpr (Width == 16 && In > 0 && Step::kInstruction) {
+    policy_panel16_fma_cortex_m(wp, b, x, y, In);
+    if (Relu)
+      for (int j = 0; j < Width; ++j) y[j] = policy_relu(y[j]);
+    return;
+  }
+#endif
   float acc[Width];
   for (int j = 0; j < Width; ++j) acc[j] = b[j];
   for (int i = 0; i < In; ++i) {
