@@ -26,6 +26,7 @@ if(EVADE_BUILD_TRAIN)
   include(train_tests.cmake)
   include(motion_tests.cmake)
   include(kill_and_datasheet_tests.cmake)
+  include(sweep_tests.cmake)  # python/evade/sweep against SQLite and PostgreSQL
 endif()
 include(model_file_tests.cmake OPTIONAL)
 include(codegen_tests.cmake)

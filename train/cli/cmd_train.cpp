@@ -1,5 +1,7 @@
 // evade train --config FILE --out runs/NAME [--resume]   (or --resume runs/NAME alone)
 // Trains SAC; SIGINT/SIGTERM stop it cleanly after writing a checkpoint.
+// evade train --config FILE --check: validates the config and prints it whole (defaults filled)
+// as JSON, training nothing; the sweep tool (python/evade/sweep) checks search spaces with it.
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -20,11 +22,23 @@ void on_signal(int) {
 void register_train(CLI::App& app) {
   auto* cmd = app.add_subcommand("train", "Train a SAC policy on the benchmark");
   static std::string config_path, out_dir, resume_dir;
+  static bool check_only = false;
   cmd->add_option("--config", config_path, "Training config (JSON, see configs/)");
   cmd->add_option("--out", out_dir, "Run directory, e.g. runs/NAME");
   cmd->add_option("--resume", resume_dir,
                   "Continue the run in this directory from its last checkpoint");
+  cmd->add_flag("--check", check_only,
+                "Only validate --config and print it with every key as JSON (trains nothing)");
   cmd->callback([] {
+    if (check_only) {
+      if (config_path.empty()) throw CliError("--check needs --config FILE");
+      try {
+        std::printf("%s\n", sac::load_train_config(config_path).to_json().c_str());
+      } catch (const std::runtime_error& e) {
+        throw CliError(e.what());
+      }
+      return;
+    }
     std::string dir = !resume_dir.empty() ? resume_dir : out_dir;
     if (dir.empty()) throw CliError("give --out runs/NAME (new run) or --resume runs/NAME");
     if (!resume_dir.empty() && !out_dir.empty() && resume_dir != out_dir)
