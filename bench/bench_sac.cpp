@@ -1,6 +1,11 @@
 // One SAC gradient update (batch 256, obs 20, act 6, 512/256 networks, replay sampling included),
 // as in the paper's set-up. Compare with bench/sac_update_torch.py run in the same session.
+// BM_SacUpdateRoofline: only the update's matrix products, the same shapes, expression forms
+// and counts, on Eigen: the fp32 limit of this CPU for the update (the ratio
+// BM_SacUpdate/1 / BM_SacUpdateRoofline comes from one run; goal <= 1.3).
 #include <benchmark/benchmark.h>
+
+#include <vector>
 
 #include "sac/replay_buffer.hpp"
 #include "sac/sac_agent.hpp"
@@ -36,5 +41,107 @@ void BM_SacUpdate(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SacUpdate)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One product of SacAgent::update, in Mlp's expression form: C = A B (forward), C = D X^T
+// (weight gradient), C = W^T D (input gradient). Shapes: C is [m x n], the inner size is k.
+struct Gemm {
+  enum Form { kAB, kABt, kAtB } form;
+  int m, n, k;
+};
+
+// Mlp::forward on sizes s (s[0] inputs) for a batch of b: one [s[l+1] x s[l]] x [s[l] x b] per
+// layer.
+void add_forward(const std::vector<int>& s, int b, std::vector<Gemm>* g) {
+  for (size_t l = 0; l + 1 < s.size(); ++l) g->push_back({Gemm::kAB, s[l + 1], b, s[l]});
+}
+
+// Mlp::backward: per layer from the last, the weight gradient (when weight_grads) and the input
+// gradient (for every layer but the first, and the first too when dX is wanted).
+void add_backward(const std::vector<int>& s, int b, bool weight_grads, bool dx,
+                  std::vector<Gemm>* g) {
+  for (size_t l = s.size() - 1; l-- > 0;) {
+    if (weight_grads) g->push_back({Gemm::kABt, s[l + 1], s[l], b});
+    if (l > 0 || dx) g->push_back({Gemm::kAtB, s[l], b, s[l + 1]});
+  }
+}
+
+// Every product of one SacAgent::update (train_actor, no demonstrations), in its order.
+std::vector<Gemm> sac_update_gemms(const SacOptions& o, int b) {
+  std::vector<int> latent = {o.obs_dim}, critic = {o.obs_dim + o.act_dim};
+  latent.insert(latent.end(), o.hidden.begin(), o.hidden.end());
+  critic.insert(critic.end(), o.hidden.begin(), o.hidden.end());
+  critic.push_back(1);
+  const std::vector<int> head = {o.hidden.back(), 2 * o.act_dim};
+  std::vector<Gemm> g;
+  for (int pass = 0; pass < 2; ++pass) {  // actor on next_obs, then on obs
+    add_forward(latent, b, &g);
+    add_forward(head, b, &g);
+  }
+  for (int i = 0; i < 2; ++i) add_forward(critic, b, &g);  // target critics
+  for (int i = 0; i < 2; ++i) {                            // critic step
+    add_forward(critic, b, &g);
+    add_backward(critic, b, true, false, &g);
+  }
+  for (int i = 0; i < 2; ++i) add_forward(critic, b, &g);  // actor step through the critics
+  for (int i = 0; i < 2; ++i) add_backward(critic, b, false, true, &g);
+  add_backward(head, b, true, true, &g);
+  add_backward(latent, b, true, false, &g);
+  return g;
+}
+
+void BM_SacUpdateRoofline(benchmark::State& state) {
+  Eigen::setNbThreads(1);
+  const SacOptions o;
+  const int b = 256;
+  const std::vector<Gemm> gemms = sac_update_gemms(o, b);
+  struct Operands {
+    Mat<float> a, x, c;
+  };
+  std::vector<Operands> ops;
+  Rng rng(1);
+  auto random = [&](int r, int c) {
+    Mat<float> m(r, c);
+    for (Eigen::Index k = 0; k < m.size(); ++k) m.data()[k] = static_cast<float>(rng.normal());
+    return m;
+  };
+  double flops = 0;
+  for (const Gemm& g : gemms) {
+    switch (g.form) {
+      case Gemm::kAB:
+        ops.push_back({random(g.m, g.k), random(g.k, g.n), Mat<float>(g.m, g.n)});
+        break;
+      case Gemm::kABt:
+        ops.push_back({random(g.m, g.k), random(g.n, g.k), Mat<float>(g.m, g.n)});
+        break;
+      case Gemm::kAtB:
+        ops.push_back({random(g.k, g.m), random(g.k, g.n), Mat<float>(g.m, g.n)});
+        break;
+    }
+    flops += 2.0 * g.m * g.n * g.k;
+  }
+  for (auto _ : state) {
+    for (size_t i = 0; i < gemms.size(); ++i) {
+      Operands& p = ops[i];
+      switch (gemms[i].form) {
+        case Gemm::kAB:
+          p.c.noalias() = p.a * p.x;
+          break;
+        case Gemm::kABt:
+          p.c.noalias() = p.a * p.x.transpose();
+          break;
+        case Gemm::kAtB:
+          p.c.noalias() = p.a.transpose() * p.x;
+          break;
+      }
+      benchmark::DoNotOptimize(p.c.data());
+    }
+    benchmark::ClobberMemory();
+  }
+  state.counters["gemms"] = static_cast<double>(gemms.size());
+  state.counters["GFLOP"] = flops * 1e-9;
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(flops, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_SacUpdateRoofline)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
