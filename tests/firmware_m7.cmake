@@ -42,10 +42,22 @@ if(EVADE_QEMU_ARM)
             -DHOST=$<TARGET_FILE:evade-firmware-app-script>
             -P ${CMAKE_CURRENT_LIST_DIR}/firmware_m7_app_qemu.cmake)
   set_tests_properties(firmware_m7_app_qemu PROPERTIES TIMEOUT 600)
+  # The generated policy alone in each profile of EVADE_M7_POLICY_VARIANTS (ExternalM7.cmake).
+  set(policy_images "")
+  foreach(variant ${EVADE_M7_POLICY_VARIANTS})
+    string(REGEX REPLACE "^.*:" "" name "${variant}")
+    list(APPEND policy_images ${m7}/evade_fw_m7_policy_${name}.elf)
+  endforeach()
+  string(REPLACE ";" "," policy_images "${policy_images}")
+  add_test(NAME firmware_m7_policy_qemu
+    COMMAND ${CMAKE_COMMAND} -DQEMU=${EVADE_QEMU_ARM} -DNM=${EVADE_ARM_NM}
+            -DOBJDUMP=${EVADE_ARM_OBJDUMP} -DIMAGES=${policy_images}
+            -P ${CMAKE_CURRENT_LIST_DIR}/firmware_m7_policy_qemu.cmake)
+  set_tests_properties(firmware_m7_policy_qemu PROPERTIES TIMEOUT 300)
 else()
   message(STATUS "firmware: qemu-system-arm not found: firmware_m7_qemu reports SKIPPED "
                  "(scripts/setup.sh installs qemu-system-arm)")
-  foreach(t firmware_m7_qemu firmware_m7_app_qemu)
+  foreach(t firmware_m7_qemu firmware_m7_app_qemu firmware_m7_policy_qemu)
     evade_add_skipped_test(${t} "qemu-system-arm not found (apt-get install qemu-system-arm)")
   endforeach()
 endif()

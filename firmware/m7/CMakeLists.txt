@@ -4,6 +4,8 @@
 #   evade_fw_m7_app.elf     the application (100 Hz loop on a board HAL): size and stack report
 #   evade_fw_m7_app_script.elf  the application with a scripted HAL input, for QEMU mps2-an500
 #   evade_fw_m7_heap_canary.elf (not built by default) allocates: must FAIL to link
+#   evade_fw_m7_policy_NAME.elf  one generated policy alone (golden vectors, instructions per
+#                                controller_step), for each DIR:NAME of EVADE_M7_POLICY_VARIANTS
 cmake_minimum_required(VERSION 3.25)
 project(evade_firmware_m7 C CXX ASM)
 set(CMAKE_CXX_STANDARD 17)
@@ -66,4 +68,21 @@ m7_image(evade_fw_m7_app app_main.cpp)
 m7_image(evade_fw_m7_app_script app_main.cpp)
 target_compile_definitions(evade_fw_m7_app_script.elf PRIVATE EVADE_FW_APP_SCRIPT)
 m7_image(evade_fw_m7_heap_canary heap_canary.cpp)
+
+# The policy images: policy_main.cpp + one generated policy + the board, no firmware.
+string(REPLACE "," ";" policy_variants "${EVADE_M7_POLICY_VARIANTS}")
+foreach(variant ${policy_variants})
+  string(REGEX REPLACE ":[^:]*$" "" dir "${variant}")
+  string(REGEX REPLACE "^.*:" "" name "${variant}")
+  set(image evade_fw_m7_policy_${name}.elf)
+  add_executable(${image} policy_main.cpp ${dir}/${name}.cpp $<TARGET_OBJECTS:m7_board>)
+  target_include_directories(${image} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${fw}/replay ${dir}
+                                              ${EVADE_SOURCE_DIR}/runtime/include)
+  target_compile_definitions(${image} PRIVATE EVADE_FIRMWARE_POLICY_NS=${name}
+                             "EVADE_FIRMWARE_POLICY_GOLDEN_HEADER=\"${name}_golden.hpp\"")
+  target_compile_options(${image} PRIVATE ${warnings})
+  target_link_options(${image} PRIVATE -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld
+                      ${no_heap_link_options})
+  set_target_properties(${image} PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
+endforeach()
 set_target_properties(evade_fw_m7_heap_canary.elf PROPERTIES EXCLUDE_FROM_ALL ON)

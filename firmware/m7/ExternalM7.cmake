@@ -8,7 +8,7 @@ if(NOT EVADE_ARM_GXX)
                  "(scripts/setup.sh installs gcc-arm-none-eabi)")
   if(EVADE_BUILD_TESTS)  # the Cortex-M7 tests show up as SKIPPED, not as absent
     foreach(t firmware_m7_image firmware_m7_stack firmware_m7_heap_canary firmware_m7_qemu
-              firmware_m7_app_qemu)
+              firmware_m7_app_qemu firmware_m7_policy_qemu)
       evade_add_skipped_test(${t} "arm-none-eabi-g++ not found (apt-get install gcc-arm-none-eabi)")
     endforeach()
   endif()
@@ -16,6 +16,26 @@ if(NOT EVADE_ARM_GXX)
 endif()
 include(ExternalProject)
 set(EVADE_M7_BINARY_DIR ${CMAKE_CURRENT_BINARY_DIR}/m7)
+
+# Policy images (firmware/m7/policy_main.cpp): the shipped model alone in other code generator
+# profiles, for their golden bits and instruction counts on the target (firmware_m7_policy_qemu).
+# Only their sources are generated here; the host never compiles them.
+set(EVADE_M7_POLICY_VARIANTS
+    "${EVADE_FIRMWARE_POLICY_DIR}:${EVADE_FIRMWARE_POLICY_NAME}")  # DIR:NAME, the shipped strict/32
+set(m7_policy_sources "")
+foreach(variant "strict;16" "fma;16")
+  list(GET variant 0 arithmetic)
+  list(GET variant 1 width)
+  set(name evade_m7_policy_${arithmetic}${width})
+  evade_add_policy(TARGET ${name} MODEL ${PROJECT_SOURCE_DIR}/models/policy.safetensors
+                   ARITHMETIC ${arithmetic} PANEL_WIDTH ${width})
+  set_target_properties(${name} PROPERTIES EXCLUDE_FROM_ALL ON)
+  get_target_property(dir ${name} EVADE_POLICY_DIR)
+  list(APPEND EVADE_M7_POLICY_VARIANTS "${dir}:${name}")
+  list(APPEND m7_policy_sources ${dir}/${name}.cpp ${dir}/${name}.hpp ${dir}/${name}_golden.hpp)
+endforeach()
+add_custom_target(evade_m7_policy_sources DEPENDS ${m7_policy_sources})
+string(REPLACE ";" "," EVADE_M7_POLICY_VARIANTS_ARG "${EVADE_M7_POLICY_VARIANTS}")
 ExternalProject_Add(firmware_m7
   SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/m7
   BINARY_DIR ${EVADE_M7_BINARY_DIR}
@@ -25,9 +45,10 @@ ExternalProject_Add(firmware_m7
              -DEVADE_POLICY_DIR=${EVADE_FIRMWARE_POLICY_DIR}
              -DEVADE_POLICY_NAME=${EVADE_FIRMWARE_POLICY_NAME}
              -DEVADE_RECORDING_DIR=${EVADE_FIRMWARE_RECORDING_DIR}
+             -DEVADE_M7_POLICY_VARIANTS=${EVADE_M7_POLICY_VARIANTS_ARG}
   BUILD_ALWAYS ON  # its sources are this tree's: let its own build decide what is out of date
   INSTALL_COMMAND ""
-  DEPENDS ${EVADE_FIRMWARE_POLICY} evade_firmware_recording)
+  DEPENDS ${EVADE_FIRMWARE_POLICY} evade_firmware_recording evade_m7_policy_sources)
 
 if(EVADE_BUILD_TESTS)
   include(${PROJECT_SOURCE_DIR}/tests/firmware_m7.cmake)
