@@ -16,3 +16,14 @@ endforeach()
 evade_add_test(test_rtde_client_server
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_rtde_client_server.cpp
   LIBS evade::rtde)
+
+if(EVADE_BUILD_TRAIN)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  # A client written from the public RTDE description (standard-library Python), not from
+  # evade's C++, drives evade-ursim: recipes, NOT_FOUND, IN_USE, the program, a command, a stop.
+  add_test(NAME rtde_independent_client
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/rtde_independent_client.py
+            --ursim $<TARGET_FILE:evade-ursim>
+            --program ${PROJECT_SOURCE_DIR}/firmware/ur/evade_control.script)
+  set_tests_properties(rtde_independent_client PROPERTIES TIMEOUT 60)
+endif()
