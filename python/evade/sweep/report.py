@@ -13,6 +13,10 @@ import os
 
 
 
+_AXIS = {"success": "validation success %", "collision": "validation collision %",
+         "time_to_threshold": "wall time to the threshold, s"}
+
+
 def _mean_std(xs):
     m = sum(xs) / len(xs)
     s = math.sqrt(sum((x - m) ** 2 for x in xs) / (len(xs) - 1)) if len(xs) > 1 else float("nan")
@@ -126,7 +130,7 @@ def format_table(rep):
     out.append("")
     if rep["best_trials"]:
         by_number = {r["number"]: r for r in rep["trials"]}
-        label = "best trial" if len(rep["best_trials"]) == 1 else "Pareto-optimal trials"
+        label = "Pareto-optimal trials" if len(rep["objectives"]) > 1 else "best trial"
         out.append(f"{label}:")
         for n in rep["best_trials"]:
             r = by_number[n]
@@ -167,20 +171,21 @@ def plot(rep, space, path):
         best = set(rep["best_trials"])
         for r in done:
             ax.scatter(r["values"][1], r["values"][0], c="C3" if r["number"] in best else "C0", s=18)
-        ax.set_xlabel("validation collision %")
-        ax.set_ylabel("validation success %")
+        ax.set_xlabel(_AXIS[rep["objectives"][1]])
+        ax.set_ylabel(_AXIS[rep["objectives"][0]])
         ax.set_title("trials (red: Pareto front)")
     else:
         xs = [r["number"] for r in done]
         ys = [r["values"][0] for r in done]
         ax.scatter(xs, ys, s=18, label="trial")
-        run, best = [], -math.inf
+        better = min if rep["objectives"][0] in ("collision", "time_to_threshold") else max
+        run, best = [], None
         for y in ys:
-            best = max(best, y)
+            best = y if best is None else better(best, y)
             run.append(best)
         ax.step(xs, run, where="post", color="C3", label="best so far")
         ax.set_xlabel("trial")
-        ax.set_ylabel("validation success %")
+        ax.set_ylabel(_AXIS[rep["objectives"][0]])
         ax.set_title("optimisation history")
         ax.legend(fontsize=8)
         for i, name in enumerate(names, start=1):
