@@ -1,5 +1,8 @@
 // Policy inference benchmarks, batch 1, for the shipped model, all in one run:
-//   BM_PolicyGenerated  the generated, bit-exact policy() (models/policy.safetensors)
+//   BM_PolicyGenerated/strict  the generated, bit-exact policy() (models/policy.safetensors),
+//                       the strict arithmetic (evade_shipped_policy)
+//   BM_PolicyGenerated/fma  the same model generated with --arithmetic fma
+//                       (evade_shipped_policy_fma; docs/arithmetic.md)
 //   BM_ControllerStep   the generated controller_step(): kinematics + observation + policy
 //   BM_ControllerStepFiltered  the same generated with --safety-filter
 //   (evade_shipped_policy_filtered):
@@ -9,6 +12,8 @@
 //   BM_PolicyNaive      naive dot-product loops over the row-major weights, std::tanh
 //   BM_PolicyReference  the runtime's reference evaluator (runtime-size loops, same bits)
 // Goals (issue 5): generated <= 1.0x Eigen, controller step <= 1.1x generated policy.
+// scripts/bench_policy_ratios.py runs BM_PolicyGenerated/* and BM_PolicyEigen interleaved and
+// pinned and prints the ratios.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
@@ -22,6 +27,7 @@
 #include "evade_shipped_policy.hpp"
 #include "evade_shipped_policy_filtered.hpp"
 #include "evade_shipped_policy_filtered_golden.hpp"
+#include "evade_shipped_policy_fma.hpp"
 #include "evade_shipped_policy_golden.hpp"
 
 namespace {
@@ -50,15 +56,22 @@ const float* observation(int k) {
   return obs[k % 3];
 }
 
-void BM_PolicyGenerated(benchmark::State& state) {
+using GeneratedPolicyFn = void (*)(const float*, float*) noexcept;
+
+void BM_PolicyGenerated(benchmark::State& state, GeneratedPolicyFn policy) {
   float action[kOut];
   int k = 0;
   for (auto _ : state) {
-    shipped::policy(observation(k++), action);
+    policy(observation(k++), action);
     benchmark::DoNotOptimize(action);
   }
 }
-BENCHMARK(BM_PolicyGenerated);
+static_assert(evade_shipped_policy_fma::kArithmetic == evade::PolicyArithmetic::kFma &&
+                  shipped::kArithmetic == evade::PolicyArithmetic::kStrict,
+              "BM_PolicyGenerated/strict and /fma");
+BENCHMARK_CAPTURE(BM_PolicyGenerated, strict, static_cast<GeneratedPolicyFn>(&shipped::policy));
+BENCHMARK_CAPTURE(BM_PolicyGenerated, fma,
+                  static_cast<GeneratedPolicyFn>(&evade_shipped_policy_fma::policy));
 
 void BM_ControllerStep(benchmark::State& state) {
   auto s = std::make_unique<shipped::State>();

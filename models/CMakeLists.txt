@@ -21,7 +21,23 @@ endif()
 
 # The same model in the fma arithmetic (docs/arithmetic.md: each dense-layer multiply-add fused),
 # for the tests, the bit-exactness matrix and BM_PolicyGenerated/fma.
-evade_add_policy(TARGET evade_shipped_policy_fma MODEL policy.safetensors ARITHMETIC fma)
+# Panel width per target: an fma step's latency (4 cycles) is longer than an add's, so a panel needs
+# more independent accumulators than strict's 32 floats to keep the FMA units busy: 128 (8 zmm)
+# with AVX-512 (32 vector registers), 64 (8 ymm, of 16) otherwise (the x86-64 build's run-time
+# target("fma") kernels are AVX2). Measured: docs/codegen.md, Performance.
+set(EVADE_SHIPPED_FMA_PANEL_WIDTH 64)
+if(EVADE_HOST_NATIVE)
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_FLAGS -march=native)
+  check_cxx_source_compiles("#ifndef __AVX512F__\n#error no AVX-512\n#endif\nint main() {}"
+                            EVADE_NATIVE_HAS_AVX512)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(EVADE_NATIVE_HAS_AVX512)
+    set(EVADE_SHIPPED_FMA_PANEL_WIDTH 128)
+  endif()
+endif()
+evade_add_policy(TARGET evade_shipped_policy_fma MODEL policy.safetensors ARITHMETIC fma
+                 PANEL_WIDTH ${EVADE_SHIPPED_FMA_PANEL_WIDTH})
 evade_warnings(evade_shipped_policy_fma)
 if(EVADE_HOST_NATIVE)
   target_compile_options(evade_shipped_policy_fma PRIVATE -march=native)
