@@ -26,4 +26,21 @@ if(EVADE_BUILD_TRAIN)
             --ursim $<TARGET_FILE:evade-ursim>
             --program ${PROJECT_SOURCE_DIR}/firmware/ur/evade_control.script)
   set_tests_properties(rtde_independent_client PROPERTIES TIMEOUT 60)
+
+  evade_add_test(test_ur_contract
+    SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ur_contract.cpp
+    LIBS evade_ur)
+
+  # evade-ur + evade-ursim on loopback (tests/rtde_loopback.py: what each scenario checks).
+  # The 200-episode lockstep run and the 10-minute free-running run are documented commands
+  # (docs/ur_rtde.md), not tests.
+  foreach(scenario lockstep freerun kill-server kill-client ctrl-c bad-udp stale-udp in-use
+                   refusals)
+    add_test(NAME rtde_loopback_${scenario}
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/rtde_loopback.py
+              --bin ${CMAKE_BINARY_DIR}/bin --source ${PROJECT_SOURCE_DIR} ${scenario}
+              --episodes 5 --seconds 4)
+    set_tests_properties(rtde_loopback_${scenario} PROPERTIES TIMEOUT 90
+      ENVIRONMENT "TEST_TMPDIR=${EVADE_TEST_TMPDIR}")
+  endforeach()
 endif()

@@ -28,6 +28,9 @@ uint64_t realtime_ns() {
 constexpr double kTick = 0.002;  // [s] the e-Series controller cycle
 constexpr int kTicksPerStep = 5;
 constexpr double kDoneLinger = 0.3;  // [s] the done flag streams this long before the end
+// Four standard deviations of the benchmark's action noise (0.02 of pi rad/s, on every joint
+// even under a zero command): below it the arm counts as standing still.
+constexpr double kStandstillSpeed = 4 * spec::kActionNoise * spec::kActionScale;
 
 }  // namespace
 
@@ -167,7 +170,7 @@ void SimController::step_episode(const double qdot[ur5e::kNumJoints]) {
     env_.sim().joint_velocities(v);
     double m = 0;
     for (double x : v) m = std::max(m, std::fabs(x));
-    if (m < 1e-3) {
+    if (m < kStandstillSpeed) {
       stops_[pending_standstill_].sim_to_standstill =
           sim_time_ + (o_.lockstep ? 0.0 : kTick) - stop_sim_time_;
       pending_standstill_ = -1;
@@ -243,6 +246,13 @@ void SimController::run() {
     if (o_.max_wall_s > 0 && wall - start > o_.max_wall_s) {
       say("--max-wall reached");
       break;
+    }
+    if (o_.exit_on_disconnect) {
+      if (server_.clients() > 0) had_client_ = true;
+      if (had_client_ && server_.clients() == 0) {
+        say("the last RTDE client disconnected");
+        break;
+      }
     }
     const bool done = next_episode_ >= o_.episodes && !active_;
     if (done) {

@@ -40,7 +40,8 @@ struct SimOptions {
   uint16_t script_port = 30002;
   std::string perception_host = "127.0.0.1";
   uint16_t perception_port = 30010;
-  double max_wall_s = 0;  // 0: no limit
+  double max_wall_s = 0;            // 0: no limit
+  bool exit_on_disconnect = false;  // end when the last RTDE client has gone (tests)
   bool quiet = false;
 };
 
@@ -114,6 +115,7 @@ class SimController {
   std::vector<ProgramStop> stops_;
   TimingStats timing_;
   double wall_time_s_ = 0;
+  bool had_client_ = false;
 };
 
 }  // namespace ursim

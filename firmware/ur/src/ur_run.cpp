@@ -80,8 +80,10 @@ struct CycleTiming {
   double latency_sum_us = 0;
   uint32_t compute_max_ns = 0;
   uint64_t latency_hist[51] = {};  // 100 us bins, the last one open
+  uint64_t latencies = 0;          // cycles timed (free-running only)
 
   void add_latency(uint32_t us) {
+    ++latencies;
     latency_sum_us += us;
     if (us > latency_max_us) latency_max_us = us;
     if (us > kDeadlineUs) ++deadline_misses;
@@ -95,7 +97,8 @@ struct CycleTiming {
     ++periods;
   }
   double latency_percentile(double p) const {
-    const double want = p * static_cast<double>(cycles);
+    if (latencies == 0) return 0;
+    const double want = p * static_cast<double>(latencies);
     double seen = 0;
     for (int b = 0; b <= 50; ++b) {
       seen += static_cast<double>(latency_hist[b]);
@@ -481,7 +484,7 @@ class Run {
           "state-to-command latency mean %.0f us, p99 <= %.0f us, max %u us; deadline (2 ms) "
           "misses %llu; skipped periods %llu; compute max %u us",
           static_cast<unsigned long long>(timing_.cycles), mean, sd, timing_.period_max_dev,
-          timing_.cycles ? timing_.latency_sum_us / static_cast<double>(timing_.cycles) : 0.0,
+          timing_.latencies ? timing_.latency_sum_us / static_cast<double>(timing_.latencies) : 0.0,
           timing_.latency_percentile(0.99), timing_.latency_max_us,
           static_cast<unsigned long long>(timing_.deadline_misses),
           static_cast<unsigned long long>(timing_.skipped_periods), timing_.compute_max_ns / 1000);
@@ -498,7 +501,8 @@ class Run {
             "\"stopped_cleanly\": %s, \"perception_packets\": %llu}\n",
             static_cast<unsigned long long>(timing_.cycles),
             static_cast<unsigned long long>(timing_.periods), mean, sd, timing_.period_max_dev,
-            timing_.cycles ? timing_.latency_sum_us / static_cast<double>(timing_.cycles) : 0.0,
+            timing_.latencies ? timing_.latency_sum_us / static_cast<double>(timing_.latencies)
+                              : 0.0,
             timing_.latency_percentile(0.99), timing_.latency_max_us, kDeadlineUs,
             static_cast<unsigned long long>(timing_.deadline_misses),
             static_cast<unsigned long long>(timing_.skipped_periods), timing_.compute_max_ns / 1000,
