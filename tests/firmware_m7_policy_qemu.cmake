@@ -4,6 +4,7 @@
 # prints the instructions per controller_step (ticks x 40, as firmware_m7_qemu). In each image: no
 # libm symbol (fmaf, sqrtf, ...); an fma image must contain vfma.f32 (the instruction, not a
 # call), a strict one must not.
+# Images named evade_fw_m4_* run on mps2-an386 (Cortex-M4F), the others on mps2-an500 (M7).
 #   -DQEMU=... -DNM=... -DOBJDUMP=... -DIMAGES=a.elf,b.elf
 foreach(var QEMU NM OBJDUMP IMAGES)
   if(NOT ${var})
@@ -15,12 +16,16 @@ set(failed "")
 string(REPLACE "," ";" images "${IMAGES}")
 foreach(image ${images})
   get_filename_component(label ${image} NAME_WE)
+  set(machine mps2-an500)
+  if(label MATCHES "^evade_fw_m4_")
+    set(machine mps2-an386)
+  endif()
   execute_process(
-    COMMAND ${QEMU} -M mps2-an500 -display none -monitor none -serial none -icount shift=0
+    COMMAND ${QEMU} -M ${machine} -display none -monitor none -serial none -icount shift=0
             -semihosting-config enable=on,target=native -kernel ${image}
     OUTPUT_VARIABLE out ERROR_VARIABLE err RESULT_VARIABLE rc TIMEOUT 120)
   string(APPEND out "${err}")  # QEMU writes semihosting output to stderr
-  message("${label}:\n${out}")
+  message("${label} (QEMU ${machine}):\n${out}")
   if(NOT rc EQUAL 0)
     string(APPEND failed "${label}: exit status ${rc}; ")
   endif()

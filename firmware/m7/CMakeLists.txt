@@ -6,6 +6,7 @@
 #   evade_fw_m7_heap_canary.elf (not built by default) allocates: must FAIL to link
 #   evade_fw_m7_policy_NAME.elf  one generated policy alone (golden vectors, instructions per
 #                                controller_step), for each DIR:NAME of EVADE_M7_POLICY_VARIANTS
+#   evade_fw_m4_policy_NAME.elf  the fma/16 one built for a Cortex-M4F, for QEMU mps2-an386
 cmake_minimum_required(VERSION 3.25)
 project(evade_firmware_m7 C CXX ASM)
 set(CMAKE_CXX_STANDARD 17)
@@ -82,6 +83,31 @@ foreach(variant ${policy_variants})
                              "EVADE_FIRMWARE_POLICY_GOLDEN_HEADER=\"${name}_golden.hpp\"")
   target_compile_options(${image} PRIVATE ${warnings})
   target_link_options(${image} PRIVATE -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld
+                      ${no_heap_link_options})
+  set_target_properties(${image} PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
+endforeach()
+
+# The same policy images for a Cortex-M4F (FPv4-SP: single precision only, with vfma.f32), for
+# QEMU mps2-an386, which shares the AN500's memory map (hw/arm/mps2.c): the later -mcpu/-mfpu
+# override the toolchain file's. The weights are float32 (614 KB): the M4F's flash goal of
+# 256 KiB needs int8 weights, not done yet (docs/firmware.md).
+set(m4_flags -mcpu=cortex-m4 -mfpu=fpv4-sp-d16)
+add_library(m4_board OBJECT startup.S board.cpp semihosting.cpp)
+target_compile_options(m4_board PRIVATE ${m4_flags} $<$<COMPILE_LANGUAGE:CXX>:${warnings}>)
+foreach(variant ${policy_variants})
+  string(REGEX REPLACE ":[^:]*$" "" dir "${variant}")
+  string(REGEX REPLACE "^.*:" "" name "${variant}")
+  if(NOT name MATCHES "fma16$")  # the profile a Cortex-M4F would run
+    continue()
+  endif()
+  set(image evade_fw_m4_policy_${name}.elf)
+  add_executable(${image} policy_main.cpp ${dir}/${name}.cpp $<TARGET_OBJECTS:m4_board>)
+  target_include_directories(${image} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${fw}/replay ${dir}
+                                              ${EVADE_SOURCE_DIR}/runtime/include)
+  target_compile_definitions(${image} PRIVATE EVADE_FIRMWARE_POLICY_NS=${name}
+                             "EVADE_FIRMWARE_POLICY_GOLDEN_HEADER=\"${name}_golden.hpp\"")
+  target_compile_options(${image} PRIVATE ${m4_flags} ${warnings})
+  target_link_options(${image} PRIVATE ${m4_flags} -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld
                       ${no_heap_link_options})
   set_target_properties(${image} PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
 endforeach()
