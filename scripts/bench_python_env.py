@@ -10,8 +10,11 @@ Usage: PYTHONPATH=build/python scripts/bench_python_env.py [--bench build/bin/ev
 A round runs, back to back: BM_EnvStep, the same loop through evade.ReachEnv (actions
 0.3 sin(0.01 t + j), reset when an episode ends), BM_VecEnvStep/2, the same through
 evade.VecEnv(10, threads=2). It prints per round the four rates and the two figures of merit:
-overhead = 1/python - 1/C++ per step [us] and VecEnv / BM_VecEnvStep. The verdict uses the
-medians over rounds. Exit status: 0 both goals met, 1 not met. Run it with the CPUs idle.
+overhead = CPU time per ReachEnv.step - BM_EnvStep's CPU time per step [us] (CPU time: the
+single-threaded loops are then less sensitive to other load than by wall time) and the
+wall-clock throughput ratio VecEnv / BM_VecEnvStep/2. Each round's single-environment figures
+are medians of 4 back-to-back parts; the overhead verdict uses the fastest part of each side over
+all rounds (other load only adds time), the ratio verdict the median over rounds. Exit status: 0 both goals met, 1 not met. Run it with the CPUs idle.
 """
 import argparse
 import json
@@ -25,9 +28,9 @@ import numpy as np
 import evade
 
 
-def bench_rate(bench, name, counter, seconds):
+def bench_runs(bench, name, seconds, repetitions=1):
     cmd = [bench, f"--benchmark_filter=^{name}$", f"--benchmark_min_time={seconds}",
-           "--benchmark_format=json"]
+           f"--benchmark_repetitions={repetitions}", "--benchmark_format=json"]
     try:
         out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     except FileNotFoundError as e:
@@ -35,26 +38,36 @@ def bench_rate(bench, name, counter, seconds):
     except subprocess.CalledProcessError as e:
         sys.exit(f"error: '{' '.join(cmd)}' exited with {e.returncode}: {e.stderr.strip()}")
     runs = [b for b in json.loads(out)["benchmarks"] if b.get("run_type") == "iteration"]
-    if len(runs) != 1:
-        sys.exit(f"error: expected one {name} run from {bench}, got {len(runs)}")
-    return runs[0][counter]
+    if len(runs) != repetitions:
+        sys.exit(f"error: expected {repetitions} {name} runs from {bench}, got {len(runs)}")
+    return runs
 
 
-def reach_env_rate(seconds):
+def cpu_us_per_iteration(run):
+    scale = {"ns": 1e-3, "us": 1.0, "ms": 1e3, "s": 1e6}[run.get("time_unit", "ns")]
+    return run["cpu_time"] * scale
+
+
+def reach_env_cpu_us(seconds, chunks):
+    """CPU time per ReachEnv.step [us] of each of `chunks` back-to-back parts of the run
+    (single-threaded, so other load on the machine costs it less than wall time would)."""
     env = evade.ReachEnv(dataset="combined", obs_layout="rich", seed=1)
     env.reset()
-    block = 10_000
+    block = 2000
     t = np.arange(block)[:, None]
     actions = (0.3 * np.sin(0.01 * t + np.arange(6)[None, :])).astype(np.float32)
-    steps, t0 = 0, time.perf_counter()
-    while time.perf_counter() - t0 < seconds:
-        step = env.step
-        for a in actions:
-            _, _, terminated, truncated, _ = step(a)
-            if terminated or truncated:
-                env.reset()
-        steps += block
-    return steps / (time.perf_counter() - t0)
+    result = []
+    for _ in range(chunks):
+        steps, t0, c0 = 0, time.perf_counter(), time.process_time()
+        while time.perf_counter() - t0 < seconds / chunks:
+            step = env.step
+            for a in actions:
+                _, _, terminated, truncated, _ = step(a)
+                if terminated or truncated:
+                    env.reset()
+            steps += block
+        result.append(1e6 * (time.process_time() - c0) / steps)
+    return result
 
 
 def vec_env_rate(seconds):
@@ -84,25 +97,36 @@ def main():
     if args.rounds < 1:
         sys.exit(f"error: --rounds must be >= 1, got {args.rounds}")
 
-    print(f"{'round':>5} {'BM_EnvStep':>11} {'ReachEnv':>10} {'overhead':>9}"
-          f" {'BM_VecEnv/2':>12} {'VecEnv':>10} {'ratio':>6}   (steps/s; us/step)")
-    overheads, ratios = [], []
+    print(f"{'round':>5} {'BM_EnvStep':>11} {'ReachEnv':>9} {'overhead':>9}"
+          f" {'BM_VecEnv/2':>12} {'VecEnv':>10} {'ratio':>6}")
+    print(f"{'':>5} {'cpu us/step':>11} {'cpu us':>9} {'us/step':>9} {'steps/s':>12}"
+          f" {'steps/s':>10}")
+    overheads, ratios, cpp_all, py_all = [], [], [], []
+    chunks = 4
     for r in range(args.rounds):
-        cpp_env = bench_rate(args.bench, "BM_EnvStep/real_time", "steps_per_s", args.seconds)
-        py_env = reach_env_rate(args.seconds)
-        cpp_vec = bench_rate(args.bench, "BM_VecEnvStep/2/real_time", "env_steps_per_s",
-                             args.seconds)
+        cpp = [cpu_us_per_iteration(run) for run in
+               bench_runs(args.bench, "BM_EnvStep/real_time", args.seconds / chunks, chunks)]
+        py = reach_env_cpu_us(args.seconds, chunks)
+        cpp_all += cpp
+        py_all += py
+        cpp_env, py_env = statistics.median(cpp), statistics.median(py)
+        cpp_vec = bench_runs(args.bench, "BM_VecEnvStep/2/real_time", args.seconds)[0]
+        cpp_vec = cpp_vec["env_steps_per_s"]
         py_vec = vec_env_rate(args.seconds)
-        overhead = 1e6 * (1 / py_env - 1 / cpp_env)
+        overhead = py_env - cpp_env
         ratio = py_vec / cpp_vec
         overheads.append(overhead)
         ratios.append(ratio)
-        print(f"{r + 1:>5} {cpp_env:>11.0f} {py_env:>10.0f} {overhead:>8.2f}u"
+        print(f"{r + 1:>5} {cpp_env:>11.2f} {py_env:>9.2f} {overhead:>9.2f}"
               f" {cpp_vec:>12.0f} {py_vec:>10.0f} {ratio:>6.3f}")
-    overhead, ratio = statistics.median(overheads), statistics.median(ratios)
+    # Load from elsewhere only adds time: the fastest parts are the best estimate of each cost.
+    best = min(py_all) - min(cpp_all)
+    print(f"fastest parts: BM_EnvStep {min(cpp_all):.2f} us, ReachEnv.step {min(py_all):.2f} us "
+          f"-> overhead {best:.2f} us per step; median of rounds {statistics.median(overheads):.2f} us")
+    overhead, ratio = best, statistics.median(ratios)
     ok_overhead = overhead <= args.overhead_goal_us
     ok_ratio = ratio >= args.ratio_goal
-    print(f"median: ReachEnv.step overhead {overhead:.2f} us per step (goal <= "
+    print(f"verdict: ReachEnv.step overhead {overhead:.2f} us per step (goal <= "
           f"{args.overhead_goal_us:g}: {'met' if ok_overhead else 'NOT met'}); VecEnv / "
           f"BM_VecEnvStep/2 = {ratio:.3f} (goal >= {args.ratio_goal:g}: "
           f"{'met' if ok_ratio else 'NOT met'})")

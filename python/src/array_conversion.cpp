@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <unordered_map>
 
 namespace evade::python {
 
@@ -16,6 +17,8 @@ std::string shape_text(const py::array& a) {
 }
 
 py::array_t<float, py::array::c_style> as_float32(py::handle obj, const std::string& name) {
+  using Float32 = py::array_t<float, py::array::c_style>;
+  if (Float32::check_(obj)) return py::reinterpret_borrow<Float32>(obj);  // the common case
   py::array a;
   if (py::isinstance<py::array>(obj)) {
     a = py::reinterpret_borrow<py::array>(obj);
@@ -58,6 +61,14 @@ void require_finite(const float* values, py::ssize_t count, const std::string& n
       throw py::value_error(name + "[" + std::to_string(i) +
                             "]: " + (std::isnan(values[i]) ? "nan" : "inf") + " is not finite");
   }
+}
+
+py::handle cached_str(const char* text) {
+  // Keyed by address: callers pass string literals and the names of C++ tables.
+  static std::unordered_map<const char*, PyObject*> cache;  // never freed: lives to exit
+  auto [it, inserted] = cache.try_emplace(text, nullptr);
+  if (inserted) it->second = py::str(text).release().ptr();
+  return it->second;
 }
 
 py::array_t<float> float_array(const float* values, std::vector<py::ssize_t> shape) {

@@ -29,6 +29,11 @@ py::ssize_t require_rows(const py::array& a, const std::string& name, py::ssize_
 // ValueError naming the first NaN or infinite element: "NAME[i]: nan is not finite".
 void require_finite(const float* values, py::ssize_t count, const std::string& name);
 
+// A Python str made once and kept for the life of the process (dict keys and enum names on hot
+// paths: building them per call would cost more than the C++ step they describe).
+// `text` must outlive the process (a literal or a static table's entry); called with the GIL.
+py::handle cached_str(const char* text);
+
 // New arrays holding copies.
 py::array_t<float> float_array(const float* values, std::vector<py::ssize_t> shape);
 py::array_t<double> double_array(const double* values, std::vector<py::ssize_t> shape);

@@ -94,7 +94,7 @@ class PyReachEnv {
 
  private:
   py::array_t<float> observe() {
-    py::array_t<float> obs({static_cast<py::ssize_t>(obs_dim())});
+    py::array_t<float> obs(static_cast<py::ssize_t>(obs_dim()));
     FkResult<float> fk;
     build_observation(layout_, env_.inputs(), &obs_state_, obs.mutable_data(), &fk);
     return obs;
@@ -102,12 +102,13 @@ class PyReachEnv {
 
   py::dict info() const {
     py::dict d;
-    d["outcome"] = outcome_name(env_.outcome());
-    d["clearance"] = env_.min_clearance();
-    d["steps"] = env_.steps();
-    d["seed"] = seed_;
-    d["episode"] = episode_;
-    if (const ContactReport* c = env_.contact()) d["contact"] = json_value(contact_report_json(*c));
+    d[cached_str("outcome")] = cached_str(outcome_name(env_.outcome()));
+    d[cached_str("clearance")] = py::float_(env_.min_clearance());
+    d[cached_str("steps")] = py::int_(env_.steps());
+    d[cached_str("seed")] = py::int_(seed_);
+    d[cached_str("episode")] = py::int_(episode_);
+    if (const ContactReport* c = env_.contact())
+      d[cached_str("contact")] = json_value(contact_report_json(*c));
     return d;
   }
 

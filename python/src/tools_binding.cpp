@@ -1,5 +1,6 @@
 // fk (runtime kinematics, as `evade fk`), mjcf (the generated scene, as `evade mjcf`) and codegen
-// (run_codegen, as evade-codegen: same checks, same all-or-nothing output, same bytes).
+// (run_codegen, as evade-codegen: same checks, same all-or-nothing output, same bytes; the
+// "regenerate with" comment names the equivalent evade-codegen command).
 #include <pybind11/stl.h>
 
 #include "array_conversion.hpp"
@@ -41,8 +42,12 @@ void bind_tools(py::module_& m) {
   m.def(
       "codegen",
       [](const std::string& model, const std::string& name, const std::string& out_dir,
-         bool safety_filter, const std::string& safety_filter_params) {
+         bool safety_filter, const std::string& safety_filter_params, const std::string& arithmetic,
+         int panel_width) {
         CodegenOptions o;
+        if (!find_policy_arithmetic(arithmetic.c_str(), &o.arithmetic))
+          throw std::invalid_argument("arithmetic: '" + arithmetic + "': must be strict or fma");
+        o.panel_width = panel_width;
         o.model_path = model;
         o.name = name;
         o.out_dir = out_dir;
@@ -55,11 +60,20 @@ void bind_tools(py::module_& m) {
           o.command.push_back("--safety-filter-params");
           o.command.push_back(safety_filter_params);
         }
+        if (o.arithmetic != PolicyArithmetic::kStrict) {
+          o.command.push_back("--arithmetic");
+          o.command.push_back(arithmetic);
+        }
+        if (panel_width != kPolicyPanelWidth) {
+          o.command.push_back("--panel-width");
+          o.command.push_back(std::to_string(panel_width));
+        }
         py::gil_scoped_release release;
         return run_codegen(o);
       },
       py::arg("model"), py::arg("name"), py::arg("out_dir"), py::arg("safety_filter") = false,
-      py::arg("safety_filter_params") = "");
+      py::arg("safety_filter_params") = "", py::arg("arithmetic") = "strict",
+      py::arg("panel_width") = kPolicyPanelWidth);
 }
 
 }  // namespace evade::python

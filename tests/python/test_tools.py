@@ -41,6 +41,22 @@ def test_codegen_equals_evade_codegen(tmp_dir):
         assert (py_dir / name).read_bytes() == data, name
 
 
+def test_codegen_fma_variant_equals_evade_codegen(tmp_dir):
+    out = tmp_dir / "fma"
+    out.mkdir(exist_ok=True)
+    args = ["--arithmetic", "fma", "--panel-width", "16"]
+    subprocess.run([str(BIN_DIR / "evade-codegen"), str(SHIPPED_POLICY), "--name", "p", "--out",
+                    str(out), *args], check=True, capture_output=True)
+    expected = {f.name: f.read_bytes() for f in out.iterdir()}
+    for f in out.iterdir():
+        f.unlink()
+    evade.codegen(SHIPPED_POLICY, "p", out, arithmetic="fma", panel_width=16)
+    for name, data in expected.items():
+        assert (out / name).read_bytes() == data, name
+    with pytest.raises(ValueError, match="arithmetic: 'fast': must be strict or fma"):
+        evade.codegen(SHIPPED_POLICY, "p", out, arithmetic="fast")
+
+
 def test_codegen_refusals(tmp_dir):
     with pytest.raises(RuntimeError, match="name"):
         evade.codegen(SHIPPED_POLICY, "not a name", tmp_dir)
