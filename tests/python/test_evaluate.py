@@ -2,6 +2,8 @@
 protocol (the shipped policy as a callable gives the policy: report bit for bit); errors."""
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -98,3 +100,13 @@ def test_bad_arguments():
         evade.evaluate("policy:/nonexistent.safetensors", seeds=1, episodes=1)
     with pytest.raises(TypeError, match="controller: expected a spec string"):
         evade.evaluate(42, seeds=1, episodes=1)
+
+
+def test_evaluate_shipped_policy_example():
+    proc = subprocess.run(
+        [sys.executable, str(SOURCE_DIR / "examples" / "python" / "evaluate_shipped_policy.py"),
+         "--dataset", "2d", "--seeds", "1", "--episodes", "5"],
+        capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "episode 0 of seed 1000000000" in proc.stdout
+    assert "2d, 1 seeds x 5 episodes: success" in proc.stdout
