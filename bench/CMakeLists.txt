@@ -16,3 +16,15 @@ target_link_libraries(evade-bench PRIVATE evade_shipped_policy evade_shipped_pol
 set_source_files_properties(bench_policy.cpp PROPERTIES COMPILE_DEFINITIONS
                             EVADE_BENCH_POLICY_MODEL="${CMAKE_SOURCE_DIR}/models/policy.safetensors")
 evade_warnings(evade-bench)
+# BM_SacUpdateRooflineDnnl (bench_sac_bf16.cpp): the update's products on oneDNN in fp32 and bf16,
+# built when Debian's libdnnl-dev is there (scripts/setup.sh installs it).
+find_library(EVADE_DNNL_LIBRARY dnnl)
+find_path(EVADE_DNNL_INCLUDE oneapi/dnnl/dnnl.hpp)
+find_package(OpenMP)
+if(EVADE_DNNL_LIBRARY AND EVADE_DNNL_INCLUDE AND OpenMP_CXX_FOUND)
+  target_sources(evade-bench PRIVATE bench_sac_bf16.cpp)
+  target_include_directories(evade-bench SYSTEM PRIVATE ${EVADE_DNNL_INCLUDE})
+  target_link_libraries(evade-bench PRIVATE ${EVADE_DNNL_LIBRARY} OpenMP::OpenMP_CXX)
+else()
+  message(STATUS "bench: no oneDNN (libdnnl-dev): BM_SacUpdateRooflineDnnl not built")
+endif()

@@ -9,7 +9,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libssl-dev
   python3 python3-matplotlib python3-numpy python3-optuna python3-dev pybind11-dev python3-pytest python3-torch
-  postgresql python3-psycopg2 slurmctld slurmd munge
+  postgresql python3-psycopg2 slurmctld slurmd munge libdnnl-dev
   g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
 )
