@@ -2,7 +2,7 @@
 """evade-ur + evade-ursim on loopback (issue 19): ports picked by the system, both processes
 started and stopped here. Standard library only.
 
-    rtde_loopback.py --bin BUILD/bin --source SRC SCENARIO [--episodes N] [--seconds S]
+    rtde_loopback.py --bin BUILD/bin --source SRC SCENARIO [--episodes N] [--seconds S] [--rt]
 
 Scenarios (each exits 0 when its checks hold, 1 naming the failed check):
   lockstep       N lockstep episodes equal `evade eval --controller firmware:...` episode for episode
@@ -52,10 +52,13 @@ class Loopback:
         self.sim_json = os.path.join(tmp, "ursim.json")
         cmd = [os.path.join(args.bin, "evade-ursim"), "--dataset", dataset, "--seed", str(seed),
                "--episodes", str(episodes), "--rtde-port", "0", "--script-port", "0",
-               "--perception-to", f"127.0.0.1:{self.udp}", "--json", self.sim_json, "--quiet"]
+               "--perception-to", f"127.0.0.1:{self.udp}", "--json", self.sim_json]
+        cmd += [] if args.verbose else ["--quiet"]
         cmd += ["--lockstep"] if lockstep else []
-        self.sim = subprocess.Popen(cmd + ursim_args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                    text=True)
+        self.rt = ["chrt", "-f", "40"] if args.rt else []  # SCHED_FIFO, as a real set-up runs
+        cmd = self.rt + cmd
+        self.sim = subprocess.Popen(cmd + ursim_args, stdout=subprocess.PIPE,
+                                    stderr=None if args.verbose else subprocess.PIPE, text=True)
         words = self.sim.stdout.readline().split()
         check(len(words) == 5, f"evade-ursim listening ({' '.join(words)})")
         self.rtde_port, self.script_port = int(words[2]), int(words[4])
@@ -72,7 +75,7 @@ class Loopback:
     def start_ur(self, extra=()):
         self.stats = os.path.join(self.tmp, "ur_stats.json")
         self.log = os.path.join(self.tmp, "ur_cycles.csv")
-        self.ur = subprocess.Popen(self.ur_cmd(["--stats-json", self.stats, "--log", self.log] + list(extra)),
+        self.ur = subprocess.Popen(self.rt + self.ur_cmd(["--stats-json", self.stats, "--log", self.log] + list(extra)),
                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         return self.ur
 
@@ -138,21 +141,28 @@ def freerun(args, tmp):
     lb = Loopback(args, tmp, ["--max-wall", str(args.seconds + 5), "--exit-on-disconnect"], 100000)
     lb.start_ur(["--max-time", str(args.seconds)])
     res = lb.finish(timeout=args.seconds + 30)
+    # The figures first, whatever the outcome (the long run is a documented measurement).
+    st = json.load(open(lb.stats)) if os.path.exists(lb.stats) else None
+    sim = json.load(open(lb.sim_json)) if os.path.exists(lb.sim_json) else None
+    if st and sim:
+        print(f"free-running {args.seconds} s: {st['cycles']} cycles, {sim['episodes_completed']} episodes "
+              f"completed ({sim['summary']['success']['mean']:.1f} % success); period deviation from 10 ms: "
+              f"mean {st['period_dev_mean_us']:.1f} us, sd {st['period_dev_sd_us']:.1f} us, "
+              f"max {st['period_dev_max_us']:.1f} us; state-to-command latency mean {st['latency_mean_us']:.0f} us, "
+              f"p99 <= {st['latency_p99_us']:.0f} us, max {st['latency_max_us']} us; deadline "
+              f"({st['deadline_us']} us) misses {st['deadline_misses']}; skipped periods {st['skipped_periods']}; "
+              f"compute max {st['compute_max_us']} us; ursim ticks {sim['ursim']['ticks']}, late > 1 ms "
+              f"{sim['ursim']['late_ticks_over_1ms']}, max lateness {1e3 * sim['ursim']['max_tick_lateness_s']:.2f} ms "
+              f"(longest serve {1e3 * sim['ursim']['max_serve_s']:.2f}, episode start "
+              f"{1e3 * sim['ursim']['max_start_episode_s']:.2f}, step {1e3 * sim['ursim']['max_step_s']:.2f}, "
+              f"publish {1e3 * sim['ursim']['max_publish_s']:.2f} ms); "
+              f"stop: {st['stop_reason']}", flush=True)
     check(res["ur"][0] == 0 and "--max-time reached" in res["ur"][1],
           f"evade-ur ran {args.seconds} s (exit {res['ur'][0]}: {res['ur'][1].strip()[-300:]})")
-    st = json.load(open(lb.stats))
-    sim = json.load(open(lb.sim_json))
-    print(f"free-running {args.seconds} s: {st['cycles']} cycles, {sim['episodes_completed']} episodes "
-          f"completed; period deviation from 10 ms: mean {st['period_dev_mean_us']:.1f} us, "
-          f"sd {st['period_dev_sd_us']:.1f} us, max {st['period_dev_max_us']:.1f} us; "
-          f"state-to-command latency mean {st['latency_mean_us']:.0f} us, p99 <= {st['latency_p99_us']:.0f} us, "
-          f"max {st['latency_max_us']} us; deadline ({st['deadline_us']} us) misses {st['deadline_misses']}; "
-          f"skipped periods {st['skipped_periods']}; ursim ticks {sim['ursim']['ticks']}, late > 1 ms "
-          f"{sim['ursim']['late_ticks_over_1ms']}, max lateness {1e3 * sim['ursim']['max_tick_lateness_s']:.2f} ms")
     # Mechanism, not performance (that is the documented 10-minute run): the cycle ran at about
-    # 100 Hz of controller time and episodes ended with the benchmark's outcomes.
-    # On a loaded machine evade-ursim can fall behind and deliver several states at once; the
-    # client then runs one cycle on the newest and counts the periods it skipped.
+    # 100 Hz of controller time and episodes ended with the benchmark's outcomes. On a loaded
+    # machine evade-ursim can fall behind and deliver several states at once; the client then
+    # runs one cycle on the newest and counts the periods it skipped.
     covered = st["cycles"] + st["skipped_periods"]
     check(covered >= 80 * args.seconds,
           f"{st['cycles']} cycles + {st['skipped_periods']} skipped periods in {args.seconds} s (>= 80 Hz)")
@@ -283,6 +293,9 @@ def main():
     ap.add_argument("--seconds", type=float, default=4)
     ap.add_argument("--dataset", default="2d")
     ap.add_argument("--seed", type=int, default=1000000000)
+    ap.add_argument("--verbose", action="store_true", help="evade-ursim's messages on stderr")
+    ap.add_argument("--rt", action="store_true",
+                    help="run both processes under SCHED_FIFO (chrt -f 40; needs root)")
     args = ap.parse_args()
     scenarios = {"lockstep": lockstep, "freerun": freerun, "kill-server": kill_server,
                  "kill-client": kill_client, "ctrl-c": ctrl_c, "bad-udp": bad_udp,

@@ -315,21 +315,31 @@ void SimController::run() {
     ++timing_.ticks;
     if (late > 1e-3) ++timing_.late_ticks;
     timing_.max_late_s = std::max(timing_.max_late_s, late);
+    double t = wall_now();
+    auto lap = [&t](double* max) {
+      const double now = wall_now();
+      *max = std::max(*max, now - t);
+      t = now;
+    };
     server_.poll(0);
-    serve(wall_now());
+    serve(t);
+    lap(&timing_.max_serve_s);
     if (running_ && !active_ && next_episode_ < o_.episodes) {
       start_episode();
       send_perception();
+      lap(&timing_.max_start_episode_s);
     }
     if (tick % kTicksPerStep == 0 && active_) {
       double qdot[ur5e::kNumJoints];
       command(qdot);
       step_episode(qdot);
       if (active_) send_perception();
+      lap(&timing_.max_step_s);
     }
     sim_time_ += kTick;
     publish_state();
     server_.publish(tick++);
+    lap(&timing_.max_publish_s);
   }
   wall_time_s_ = wall_now() - start;
 }

@@ -57,6 +57,8 @@ struct TimingStats {
   uint64_t ticks = 0;
   uint64_t late_ticks = 0;  // woke more than 1 ms after the tick's time
   double max_late_s = 0;
+  // [s] the longest of each piece of a free-running tick (where a late tick comes from)
+  double max_serve_s = 0, max_start_episode_s = 0, max_step_s = 0, max_publish_s = 0;
 };
 
 class SimController {

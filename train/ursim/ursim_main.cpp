@@ -81,7 +81,11 @@ nlohmann::json outcome_json(const evade::ursim::SimController& sim,
                 {"refused_programs", sim.refused_programs()},
                 {"ticks", sim.timing().ticks},
                 {"late_ticks_over_1ms", sim.timing().late_ticks},
-                {"max_tick_lateness_s", sim.timing().max_late_s}};
+                {"max_tick_lateness_s", sim.timing().max_late_s},
+                {"max_serve_s", sim.timing().max_serve_s},
+                {"max_start_episode_s", sim.timing().max_start_episode_s},
+                {"max_step_s", sim.timing().max_step_s},
+                {"max_publish_s", sim.timing().max_publish_s}};
   return j;
 }
 

@@ -32,12 +32,12 @@ bool parse_perception_packet(const uint8_t* data, size_t size, PerceptionPacket*
     return fail(err, 0, kWhere, "size: datagram of %zu bytes, expected %zu", size,
                 kPerceptionPacketBytes);
   BeReader r(data, size);
-  const uint8_t* magic;
+  const uint8_t* magic = data;
   r.bytes(&magic, 4);
   if (std::memcmp(magic, kMagic, 4) != 0)
     return fail(err, 0, kWhere, "magic: bytes %02x %02x %02x %02x, expected \"EVOB\"", magic[0],
                 magic[1], magic[2], magic[3]);
-  uint16_t version, declared;
+  uint16_t version = 0, declared = 0;
   r.u16(&version);
   if (version != kPerceptionPacketVersion)
     return fail(err, 4, kWhere, "version: %u, expected %u", version, kPerceptionPacketVersion);

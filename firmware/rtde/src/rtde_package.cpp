@@ -92,7 +92,7 @@ bool expect_type(const Package& p, PackageType type, RtdeError* err) {
 }
 
 bool read_length_prefixed(PayloadReader& pr, const char* field, char* out) {
-  uint8_t len;
+  uint8_t len = 0;
   if (!pr.r().u8(&len)) return pr.truncated(field, 1);
   const uint8_t* bytes;
   if (!pr.r().bytes(&bytes, len))
@@ -262,9 +262,9 @@ bool parse_package(const uint8_t* data, size_t size, Package* out, RtdeError* er
   if (size < kHeaderBytes)
     return fail(err, 0, "package", "size: %zu bytes; a package has a 3-byte header", size);
   BeReader r(data, size);
-  uint16_t declared;
+  uint16_t declared = 0;
   r.u16(&declared);
-  uint8_t type;
+  uint8_t type = 0;
   r.u8(&type);
   if (declared < kHeaderBytes)
     return fail(err, 0, package_type_name(type), "size: declared %u, less than the 3-byte header",
@@ -293,7 +293,7 @@ bool parse_accepted(const Package& p, bool* accepted, RtdeError* err) {
   if (p.type != 'V' && p.type != 'S' && p.type != 'P')
     return fail(err, 2, name, "type: %u is not an answer with an 'accepted' byte", p.type);
   PayloadReader pr(p, name, err);
-  uint8_t a;
+  uint8_t a = 0;
   if (!pr.r().u8(&a)) return pr.truncated("accepted", 1);
   if (a > 1) return fail(err, kHeaderBytes, name, "accepted: %u, expected 0 or 1", a);
   *accepted = a == 1;
@@ -424,7 +424,7 @@ bool peek_recipe_id(const Package& p, uint8_t* id, RtdeError* err) {
 bool parse_data_package(const Package& p, const Recipe& recipe, RecipeValues* out, RtdeError* err) {
   if (!expect_type(p, PackageType::kDataPackage, err)) return false;
   PayloadReader pr(p, "DATA_PACKAGE", err);
-  uint8_t id;
+  uint8_t id = 0;
   if (!pr.r().u8(&id)) return pr.truncated("recipe id", 1);
   if (id != recipe.id)
     return fail(err, kHeaderBytes, "DATA_PACKAGE", "recipe id: %u, expected %u", id, recipe.id);
