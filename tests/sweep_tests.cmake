@@ -23,7 +23,8 @@ if(EVADE_SWEEP_PYTHON)
                   RESULT_VARIABLE sweep_py_missing OUTPUT_QUIET ERROR_QUIET)
 endif()
 if(sweep_py_missing)
-  foreach(t sweep_errors sweep_objectives sweep_kill_retry_sqlite sweep_kill_retry_postgresql)
+  foreach(t sweep_errors sweep_objectives sweep_sigterm_sqlite sweep_kill_retry_sqlite
+            sweep_kill_retry_postgresql)
     evade_add_skipped_test(${t} "needs python3-optuna, python3-psycopg2, python3-pytest")
   endforeach()
   return()
@@ -32,6 +33,8 @@ add_test(NAME sweep_errors
          COMMAND ${sweep_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/python_sweep/test_sweep_errors.py)
 add_test(NAME sweep_objectives
          COMMAND ${sweep_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/python_sweep/test_sweep_objectives.py)
+add_test(NAME sweep_sigterm_sqlite
+         COMMAND ${sweep_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/python_sweep/test_sweep_sigterm.py)
 add_test(NAME sweep_kill_retry_sqlite
          COMMAND ${sweep_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/python_sweep/test_sweep_kill_retry.py
                  -k sqlite)
@@ -43,8 +46,8 @@ else()
   evade_add_skipped_test(sweep_kill_retry_postgresql
                          "needs the PostgreSQL server (initdb, pg_ctl: package postgresql)")
 endif()
-set_tests_properties(sweep_errors sweep_objectives sweep_kill_retry_sqlite PROPERTIES ENVIRONMENT
-                     "${EVADE_SWEEP_TEST_ENV}" TIMEOUT 300)
+set_tests_properties(sweep_errors sweep_objectives sweep_sigterm_sqlite sweep_kill_retry_sqlite
+                     PROPERTIES ENVIRONMENT "${EVADE_SWEEP_TEST_ENV}" TIMEOUT 300)
 if(EVADE_PG_INITDB)
   set_tests_properties(sweep_kill_retry_postgresql PROPERTIES ENVIRONMENT "${EVADE_SWEEP_TEST_ENV}"
                        TIMEOUT 300)
