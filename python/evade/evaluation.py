@@ -11,7 +11,8 @@ def evaluate(controller, dataset="combined", seeds=10, episodes=100,
     the report as a dict, the content `evade eval --json` writes for the same arguments.
 
     controller: a spec string as `evade eval --controller` takes it ("scripted", "apf",
-    "policy:FILE", "policy+apf:FILE,PARAMS", ...), an evade.Policy (run as "policy:PATH"), or a
+    "policy:FILE", "policy+apf:FILE,PARAMS", ...), an evade.Policy (run as "policy:PATH"; an
+    fma one through its act()), or a
     Python callable called once per control step with the observation (obs_layout, float32) that
     returns the action (6 values in [-1, 1], policy units): qdot = action * pi, as the policy
     controller does. name: the report's "controller" for a callable (default "python:QUALNAME").
@@ -20,7 +21,12 @@ def evaluate(controller, dataset="combined", seeds=10, episodes=100,
     args = (dataset, int(seeds), int(episodes), int(seed_base), int(threads), bool(obstacle),
             bool(noise), perception, faults or "")
     if isinstance(controller, Policy):
-        controller = "policy:" + controller.path
+        if controller.arithmetic == "strict":
+            controller = "policy:" + controller.path
+        else:  # `policy:` runs the strict arithmetic: run this one's act() as a callable
+            name = name or f"python:evade.Policy({controller.path}, {controller.arithmetic})"
+            obs_layout = controller.obs_layout
+            controller = controller.act
     if isinstance(controller, str):
         return _evade.evaluate_spec(controller, *args)
     if callable(controller):

@@ -1,7 +1,8 @@
 // Policy: a model file run by the reference evaluator (runtime/policy_eval.hpp), the network of
 // `evade eval --controller policy:FILE` and bit-identical to the code evade-codegen generates.
 // act() is policy_eval per row; controller() steps from raw inputs by policy_controller_step,
-// as the generated controller_step does.
+// as the generated controller_step does. arithmetic "fma" gives the bits of
+// `evade-codegen --arithmetic fma` code (docs/arithmetic.md).
 #include <pybind11/stl.h>
 
 #include <memory>
@@ -15,14 +16,26 @@ namespace evade::python {
 
 namespace {
 
+PolicyArithmetic arithmetic_option(const std::string& name) {
+  PolicyArithmetic a;
+  if (!find_policy_arithmetic(name.c_str(), &a))
+    throw std::invalid_argument("arithmetic: '" + name + "': must be strict or fma");
+  return a;
+}
+
 class PyPolicy {
  public:
-  explicit PyPolicy(const std::string& path)
-      : path_(path), policy_(std::make_shared<const PreparedPolicy>(read_policy_model(path))) {}
+  PyPolicy(const std::string& path, const std::string& arithmetic)
+      : path_(path),
+        policy_(std::make_shared<const PreparedPolicy>(read_policy_model(path),
+                                                       arithmetic_option(arithmetic))) {}
 
   const std::string& path() const { return path_; }
   int obs_dim() const { return policy_->view().obs_dim; }
   std::string obs_layout() const { return policy_->model().layout_name; }
+  std::string arithmetic() const {
+    return policy_->view().arithmetic == PolicyArithmetic::kFma ? "fma" : "strict";
+  }
 
   // Action in [-1, 1] for one observation (obs_dim,) or a batch (N, obs_dim).
   py::array_t<float> act(py::handle obs) const {
@@ -120,14 +133,16 @@ void bind_policy(py::module_& m) {
            py::arg("obstacle_new") = 1u)
       .def_property_readonly("observation", &PyPolicyController::observation);
   py::class_<PyPolicy>(m, "Policy")
-      .def(py::init<const std::string&>(), py::arg("path"))
+      .def(py::init<const std::string&, const std::string&>(), py::arg("path"),
+           py::arg("arithmetic") = "strict")
       .def("act", &PyPolicy::act, py::arg("obs"))
       .def("controller",
            [](const PyPolicy& p) { return std::make_unique<PyPolicyController>(p.prepared()); })
       .def_property_readonly("metadata", &PyPolicy::metadata)
       .def_property_readonly("path", &PyPolicy::path)
       .def_property_readonly("obs_dim", &PyPolicy::obs_dim)
-      .def_property_readonly("obs_layout", &PyPolicy::obs_layout);
+      .def_property_readonly("obs_layout", &PyPolicy::obs_layout)
+      .def_property_readonly("arithmetic", &PyPolicy::arithmetic);
 }
 
 }  // namespace evade::python

@@ -30,6 +30,17 @@ def test_act_is_bit_identical_to_the_reference(shipped_golden):
         np.testing.assert_array_equal(_bits(policy.act(row)), _bits(want))
 
 
+def test_fma_policy_is_bit_identical_to_fma_code(tmp_dir):
+    evade.codegen(SHIPPED_POLICY, "fma", tmp_dir, arithmetic="fma")
+    golden = read_golden(tmp_dir / "fma_golden.hpp")
+    policy = evade.Policy(SHIPPED_POLICY, arithmetic="fma")
+    assert policy.arithmetic == "fma"
+    np.testing.assert_array_equal(_bits(policy.act(golden["kPolicyObs"])),
+                                  _bits(golden["kPolicyAction"]))
+    with pytest.raises(ValueError, match="arithmetic: 'fast': must be strict or fma"):
+        evade.Policy(SHIPPED_POLICY, arithmetic="fast")
+
+
 def test_controller_steps_like_generated_controller_step(shipped_golden):
     controller = evade.Policy(SHIPPED_POLICY).controller()
     controller.reset()
