@@ -143,3 +143,22 @@ def test_slurm_script(sweep_main, tmp_path):
         assert line in s, (line, s)
     assert_error(sweep_main("slurm", "--study", "s", "--storage", db, "--array", 3, "--time", "soon"),
                  "--time 'soon'")
+
+
+def test_foreign_run_directory_is_not_touched(sweep, sweep_main, tmp_path):
+    # a run directory that another study (or anything else) left under the same --runs-dir
+    runs = tmp_path / "runs"
+    foreign = runs / "trial_00000"
+    foreign.mkdir(parents=True)
+    (foreign / "checkpoint.bin").write_text("someone else's")
+    db = tmp_path / "db"
+    assert sweep_main("create", "--study", "s", "--storage", db, "--space", TINY, "--runs-dir",
+                      runs).returncode == 0
+    r = sweep("worker", "--study", "s", "--storage", db, "--trials", 1, "--threads", 1)
+    assert r.returncode == 0, r.stderr
+    assert "is not this trial's" in r.stderr
+    assert (foreign / "checkpoint.bin").read_text() == "someone else's"
+    import optuna
+
+    (t, _) = optuna.load_study(study_name="s", storage=f"sqlite:///{db}").trials  # + queued seed
+    assert t.state.name == "FAIL" and "is not this trial's" in t.user_attrs["error"]

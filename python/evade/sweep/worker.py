@@ -188,10 +188,25 @@ class Worker:
             trial.set_user_attr("retry_of", root)
         _log(f"trial {trial.number} (run {os.path.basename(run_dir)}, seed {config.get('seed')}): "
              f"{json.dumps(params)}")
+        # The run directory says whose it is, so that two studies given the same --runs-dir never
+        # resume or delete each other's runs.
+        owner = {"study": self.study.study_name, "space_hash": self.study.user_attrs["space_hash"],
+                 "trial": root}
+        marker = os.path.join(run_dir, "sweep_trial.json")
+        if os.path.exists(run_dir):
+            found = None
+            if os.path.exists(marker):
+                with open(marker) as f:
+                    found = json.load(f)
+            if found != owner:
+                raise self._failed(trial, f"run directory '{run_dir}' exists and is not this "
+                                   f"trial's (its sweep_trial.json: {json.dumps(found)}); give "
+                                   "the study its own --runs-dir")
         resume = os.path.exists(os.path.join(run_dir, "checkpoint.bin"))
         if not resume and os.path.exists(run_dir):
             shutil.rmtree(run_dir)  # killed before its first checkpoint: start again
         os.makedirs(run_dir, exist_ok=True)
+        _write_json_atomic(marker, owner)
         trial.set_user_attr("resumed", resume)
         if resume:
             cmd = [self.evade, "train", "--resume", run_dir]
