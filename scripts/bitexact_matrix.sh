@@ -3,7 +3,9 @@
 # (tests/bitexact/golden_main.cpp) with every compiler, optimisation level and target below, each
 # with its DEFAULT floating-point contraction setting, runs it, and requires output bits identical
 # to the golden vectors (computed by the reference evaluator at generation time).
-#   scripts/bitexact_matrix.sh [--work DIR] GENERATED_DIR:NAME [GENERATED_DIR:NAME ...]
+#   scripts/bitexact_matrix.sh [--work DIR] GENERATED_DIR:NAME[:reduced] [...]
+#     (:reduced: only -O2 of each compiler and target below, plus the fma checks and controls;
+#     for a large model whose kernels a small model already runs through the whole matrix)
 #     g++, clang++          x {-O0, -O2, -O3, -Os} x {-march=x86-64, -march=native}
 #     aarch64-linux-gnu-g++ x {-O0, -O2, -O3, -Os}, run under qemu-aarch64
 #     arm-linux-gnueabihf-g++ x {-O0, -O2, -O3, -Os} (+ -O3 for Cortex-A7 with FMA), qemu-arm
@@ -104,6 +106,11 @@ build_and_run() {
 have() { command -v "$1" >/dev/null 2>&1; }
 
 for spec in "$@"; do
+  opts=(-O0 -O2 -O3 -Os)
+  if [[ "$spec" == *:reduced ]]; then
+    spec="${spec%:reduced}"
+    opts=(-O2)
+  fi
   dir="${spec%:*}"
   name="${spec##*:}"
   if [[ ! -f "$dir/$name.cpp" || ! -f "$dir/${name}_golden.hpp" ]]; then
@@ -115,14 +122,14 @@ for spec in "$@"; do
   echo "== $name ($dir)$( ((fma)) && echo ', arithmetic fma')"
   for compiler in g++ clang++; do
     for march in x86-64 native; do
-      for opt in -O0 -O2 -O3 -Os; do
+      for opt in "${opts[@]}"; do
         build_and_run "$compiler $opt -march=$march" match "$dir" "$name" "$runtime_include" "" \
           "$compiler" "$opt" "-march=$march"
       done
     done
   done
   if have aarch64-linux-gnu-g++ && have qemu-aarch64; then
-    for opt in -O0 -O2 -O3 -Os; do
+    for opt in "${opts[@]}"; do
       build_and_run "aarch64-linux-gnu-g++ $opt (qemu)" match "$dir" "$name" "$runtime_include" \
         "qemu-aarch64 -L /usr/aarch64-linux-gnu" aarch64-linux-gnu-g++ "$opt"
     done
@@ -130,7 +137,7 @@ for spec in "$@"; do
     skipped+=("aarch64 for $name (aarch64-linux-gnu-g++ or qemu-aarch64 missing: apt-get install g++-aarch64-linux-gnu qemu-user)")
   fi
   if have arm-linux-gnueabihf-g++ && have qemu-arm; then
-    for opt in -O0 -O2 -O3 -Os; do
+    for opt in "${opts[@]}"; do
       build_and_run "arm-linux-gnueabihf-g++ $opt (qemu)" match "$dir" "$name" "$runtime_include" \
         "qemu-arm -L /usr/arm-linux-gnueabihf" arm-linux-gnueabihf-g++ "$opt"
     done

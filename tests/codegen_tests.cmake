@@ -45,10 +45,10 @@ add_test(NAME codegen_bitexact_matrix
           $<TARGET_PROPERTY:evade_shipped_policy,EVADE_POLICY_DIR>:evade_shipped_policy
           $<TARGET_PROPERTY:codegen_test_rich,EVADE_POLICY_DIR>:codegen_test_rich
           $<TARGET_PROPERTY:evade_shipped_policy_filtered,EVADE_POLICY_DIR>:evade_shipped_policy_filtered
-          $<TARGET_PROPERTY:evade_shipped_policy_fma,EVADE_POLICY_DIR>:evade_shipped_policy_fma
-          $<TARGET_PROPERTY:codegen_test_rich_fma,EVADE_POLICY_DIR>:codegen_test_rich_fma)
+          $<TARGET_PROPERTY:codegen_test_rich_fma,EVADE_POLICY_DIR>:codegen_test_rich_fma
+          $<TARGET_PROPERTY:evade_shipped_policy_fma,EVADE_POLICY_DIR>:evade_shipped_policy_fma:reduced)
 # A missing cross compiler or qemu shows as SKIPPED (exit 77); with CI=true it fails instead.
-set_tests_properties(codegen_bitexact_matrix PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+set_tests_properties(codegen_bitexact_matrix PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE 77)
 
 # cmake --install into the build tree, then a separate project finds it and generates a policy.
 add_test(NAME codegen_install_consumer
