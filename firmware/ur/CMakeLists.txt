@@ -6,10 +6,12 @@
 # (model check, APF and filter parameter files), so it links evade_train; MuJoCo is linked but
 # never used at run time.
 find_package(CLI11 REQUIRED)
-add_library(evade_ur STATIC src/ur_contract.cpp src/obstacle_receiver.cpp src/ur_run.cpp)
+add_library(evade_ur STATIC src/ur_contract.cpp src/obstacle_receiver.cpp src/cycle_log.cpp
+                            src/ur_run.cpp)
+find_package(Threads REQUIRED)
 add_library(evade::ur ALIAS evade_ur)
 target_include_directories(evade_ur PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(evade_ur PUBLIC evade::rtde evade_firmware)
+target_link_libraries(evade_ur PUBLIC evade::rtde evade_firmware Threads::Threads)
 evade_warnings(evade_ur)
 
 add_executable(evade-ur src/evade_ur_main.cpp)

@@ -12,7 +12,7 @@
 #include <stdexcept>
 
 #include "evade/rtde/rtde_client.hpp"
-#include "evade/runtime/kinematics.hpp"
+#include "evade/ur/cycle_log.hpp"
 #include "evade/ur/obstacle_receiver.hpp"
 #include "evade/ur/rtde_hal.hpp"
 #include "evade/ur/ur_contract.hpp"
@@ -233,18 +233,9 @@ class Run {
 
   bool open_log() {
     if (o_.log_path.empty()) return true;
-    log_tmp_ = o_.log_path + ".tmp";
-    log_ = std::fopen(log_tmp_.c_str(), "w");
-    if (!log_) {
-      reason_ = "cannot write the cycle log '" + log_tmp_ + "'";
-      return false;
-    }
-    std::fprintf(log_,
-                 "step,t,ee_x,ee_y,ee_z,obstacle_x,obstacle_y,obstacle_z,target_x,target_y,"
-                 "target_z,clearance,episode,controller_time,q0,q1,q2,q3,q4,q5,qdot0,qdot1,"
-                 "qdot2,qdot3,qdot4,qdot5,source,reason,obstacle_age_ms,obstacle_seq,packages,"
-                 "latency_us,compute_us\n");
-    return true;
+    if (log_.open(o_.log_path)) return true;
+    reason_ = "cannot write the cycle log '" + o_.log_path + ".tmp'";
+    return false;
   }
 
   int loop() {
@@ -414,30 +405,31 @@ class Run {
     if (!lockstep) timing_.add_latency(latency);
     if (state_->stats.last_ticks > timing_.compute_max_ns)
       timing_.compute_max_ns = state_->stats.last_ticks;
-    if (log_) log_row(out, episode, step, t, age_s, p.sequence, packages, latency);
+    if (log_.is_open()) log_row(out, episode, step, t, age_s, p.sequence, packages, latency);
     return true;
   }
 
   void log_row(const firmware::CycleOutput& out, int64_t episode, int64_t step, double t,
                double age_s, uint32_t seq, int packages, uint32_t latency) {
-    double q[ur5e::kNumJoints];
-    for (int j = 0; j < ur5e::kNumJoints; ++j) q[j] = hal_.joints().q[j];
-    FkResult<double> fk;
-    forward_kinematics(q, &fk);
-    const Vec3<double> ee = fk.frame[ur5e::kNumJoints].p;
-    const firmware::ObstacleSample& ob = hal_.obstacle();
-    float target[3];
-    hal_.read_target(target);
-    std::fprintf(log_,
-                 "%lld,%.3f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%lld,%.4f,"
-                 "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%d,%.3f,%u,%d,%u,"
-                 "%u\n",
-                 static_cast<long long>(step), static_cast<double>(step) * kCyclePeriod, ee.x, ee.y,
-                 ee.z, ob.centre[0], ob.centre[1], ob.centre[2], target[0], target[1], target[2],
-                 out.clearance, static_cast<long long>(episode), t, q[0], q[1], q[2], q[3], q[4],
-                 q[5], out.qdot[0], out.qdot[1], out.qdot[2], out.qdot[3], out.qdot[4], out.qdot[5],
-                 static_cast<int>(out.source), static_cast<int>(out.reason), age_s * 1e3, seq,
-                 packages, latency, state_->stats.last_ticks / 1000u);
+    CycleRecord r;
+    r.step = step;
+    r.episode = episode;
+    r.controller_time = t;
+    for (int j = 0; j < ur5e::kNumJoints; ++j) {
+      r.q[j] = hal_.joints().q[j];
+      r.qdot[j] = out.qdot[j];
+    }
+    for (int a = 0; a < 3; ++a) r.obstacle[a] = hal_.obstacle().centre[a];
+    hal_.read_target(r.target);
+    r.clearance = out.clearance;
+    r.source = static_cast<int>(out.source);
+    r.reason = static_cast<int>(out.reason);
+    r.obstacle_age_ms = age_s * 1e3;
+    r.obstacle_seq = seq;
+    r.packages = packages;
+    r.latency_us = latency;
+    r.compute_us = state_->stats.last_ticks / 1000u;
+    log_.push(r);
   }
 
   // The controlled stop: mode 2 (the program's stopj) until it reports stopped or the arm is
@@ -471,11 +463,10 @@ class Run {
   int finish(int code) {
     if (code != 2) controlled_stop();
     client_.close();
-    if (log_) {
-      std::fclose(log_);
-      if (std::rename(log_tmp_.c_str(), o_.log_path.c_str()) != 0)
-        std::fprintf(stderr, "evade-ur: error: cannot rename '%s'\n", log_tmp_.c_str());
-    }
+    log_.close();
+    if (log_.dropped() > 0)
+      std::fprintf(stderr, "evade-ur: the cycle log dropped %llu rows (its writer fell behind)\n",
+                   static_cast<unsigned long long>(log_.dropped()));
     const double n = static_cast<double>(timing_.periods);
     const double mean = n > 0 ? timing_.period_sum / n : 0;
     const double sd = n > 1 ? std::sqrt(std::max(0.0, timing_.period_sq / n - mean * mean)) : 0;
@@ -543,17 +534,16 @@ class Run {
   bool have_previous_obstacle_ = false, have_current_obstacle_ = false;
   rtde::PerceptionPacket previous_obstacle_, current_obstacle_;
   CycleTiming timing_;
-  FILE* log_ = nullptr;
-  std::string log_tmp_;
+  CycleLog log_;  // ~1 MB ring: the Run object lives on the heap (run_ur)
   std::string reason_ = "finished";
 };
 
 }  // namespace
 
 int run_ur(const UrRunOptions& options) {
-  Run run(options);
+  auto run = std::make_unique<Run>(options);
   try {
-    return run.run();
+    return run->run();
   } catch (const rtde::RtdeSetupError& e) {
     std::fprintf(stderr, "evade-ur: error: %s\n", e.what());
     return 2;
