@@ -5,19 +5,22 @@ step (BM_EnvStep: step_action + the rich observation), and evade.VecEnv at least
 BM_VecEnvStep/2's throughput (10 environments, 2 threads).
 
 Usage: PYTHONPATH=build/python scripts/bench_python_env.py [--bench build/bin/evade-bench]
-                                                          [--rounds 3] [--seconds 2]
+                                                          [--rounds 3] [--seconds 2] [--cpu 0]
 
-A round runs, back to back: BM_EnvStep, the same loop through evade.ReachEnv (actions
-0.3 sin(0.01 t + j), reset when an episode ends), BM_VecEnvStep/2, the same through
-evade.VecEnv(10, threads=2). It prints per round the four rates and the two figures of merit:
-overhead = CPU time per ReachEnv.step - BM_EnvStep's CPU time per step [us] (CPU time: the
+A round runs, back to back: BM_EnvStep and the same loop through evade.ReachEnv (actions
+0.3 sin(0.01 t + j), reset when an episode ends), both pinned to one CPU (--cpu: vCPUs can
+differ in speed by 1.5x for minutes), then BM_VecEnvStep/2 and the same through
+evade.VecEnv(10, threads=2) on all CPUs. It prints per round the four figures and the two of
+merit: overhead = CPU time per ReachEnv.step - BM_EnvStep's CPU time per step [us] (CPU time:
 single-threaded loops are then less sensitive to other load than by wall time) and the
 wall-clock throughput ratio VecEnv / BM_VecEnvStep/2. Each round's single-environment figures
-are medians of 4 back-to-back parts; the overhead verdict uses the fastest part of each side over
-all rounds (other load only adds time), the ratio verdict the median over rounds. Exit status: 0 both goals met, 1 not met. Run it with the CPUs idle.
+are medians of 4 back-to-back parts; the overhead verdict uses the fastest part of each side
+over all rounds (other load only adds time), the ratio verdict the median over rounds.
+Exit status: 0 both goals met, 1 not met. Run it with the CPUs idle.
 """
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -91,6 +94,9 @@ def main():
     ap.add_argument("--bench", default="build/bin/evade-bench")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--seconds", type=float, default=2.0, help="seconds per measurement")
+    ap.add_argument("--cpu", type=int, default=0,
+                    help="CPU both single-environment loops are pinned to (vCPUs may differ in "
+                         "speed for minutes, so the two sides must share one)")
     ap.add_argument("--overhead-goal-us", type=float, default=3.0)
     ap.add_argument("--ratio-goal", type=float, default=0.8)
     args = ap.parse_args()
@@ -101,15 +107,20 @@ def main():
           f" {'BM_VecEnv/2':>12} {'VecEnv':>10} {'ratio':>6}")
     print(f"{'':>5} {'cpu us/step':>11} {'cpu us':>9} {'us/step':>9} {'steps/s':>12}"
           f" {'steps/s':>10}")
+    all_cpus = os.sched_getaffinity(0)
+    if args.cpu not in all_cpus:
+        sys.exit(f"error: --cpu {args.cpu} is not one of this process's CPUs {sorted(all_cpus)}")
     overheads, ratios, cpp_all, py_all = [], [], [], []
     chunks = 4
     for r in range(args.rounds):
+        os.sched_setaffinity(0, {args.cpu})  # this process and evade-bench (inherited)
         cpp = [cpu_us_per_iteration(run) for run in
                bench_runs(args.bench, "BM_EnvStep/real_time", args.seconds / chunks, chunks)]
         py = reach_env_cpu_us(args.seconds, chunks)
         cpp_all += cpp
         py_all += py
         cpp_env, py_env = statistics.median(cpp), statistics.median(py)
+        os.sched_setaffinity(0, all_cpus)  # the vectorised loops use two threads
         cpp_vec = bench_runs(args.bench, "BM_VecEnvStep/2/real_time", args.seconds)[0]
         cpp_vec = cpp_vec["env_steps_per_s"]
         py_vec = vec_env_rate(args.seconds)
