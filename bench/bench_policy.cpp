@@ -98,7 +98,7 @@ void BM_ControllerStepFiltered(benchmark::State& state) {
   int k = first;
   for (auto _ : state) {
     if (k == end) k = first;
-    evade::RawInputs in;
+    evade::RawInputs in{};
     std::memcpy(&in,
                 approach ? filtered::golden::kApproachInputs[k] : shipped::golden::kStepInputs[k],
                 sizeof in);

@@ -5,6 +5,7 @@ checkpoint's export as RUN/snapshots/policy_STEPS.safetensors.
 
 Usage: scripts/validate_snapshots.py RUN_DIR [--dataset combined] [--seeds 2] [--episodes 100]
                                      [--seed-base 500000000] [--threads 2] [--from-step 0]
+                                     [--perception PROFILE]
 
 Validation seeds start at 500,000,000: never used for training (seeds < 1e9 drive training only
 through the config's own seed) nor for the held-out evaluation (1e9 and up). Results are appended
@@ -27,7 +28,8 @@ def evaluate(evade, path, args):
         out = os.path.join(tmp, "eval.json")
         cmd = [evade, "eval", "--controller", "policy:" + path, "--dataset", args.dataset,
                "--seeds", str(args.seeds), "--episodes", str(args.episodes),
-               "--seed-base", str(args.seed_base), "--threads", str(args.threads), "--json", out]
+               "--seed-base", str(args.seed_base), "--threads", str(args.threads), "--json", out,
+               "--perception", args.perception]
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
         with open(out) as f:
             s = json.load(f)["summary"]
@@ -44,6 +46,7 @@ def main():
     ap.add_argument("--seed-base", type=int, default=500000000)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--from-step", type=int, default=0, help="skip snapshots before this step")
+    ap.add_argument("--perception", default="ideal", help="evade eval --perception (default ideal)")
     ap.add_argument("--evade", default="build/bin/evade")
     args = ap.parse_args()
 
@@ -61,6 +64,8 @@ def main():
 
     table = os.path.join(snap_dir, "validation.txt")
     tag = f"{args.dataset} {args.seeds}x{args.episodes} {args.seed_base}"
+    if args.perception != "ideal":  # ideal keeps the tag of the files written before profiles
+        tag += f" perception={args.perception}"
     done = {}
     if os.path.exists(table):
         with open(table) as f:

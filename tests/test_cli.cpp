@@ -189,4 +189,63 @@ TEST(CliEval, FaultsAreReportedAndReachTheSupervisor) {
   EXPECT_GT(j["supervisor"]["reason"]["policy-non-finite"]["cycles"].get<long long>(), 0);
 }
 
+// --perception (issue 15): bad profiles exit 2 listing what is valid; the JSON records the profile.
+TEST(CliEval, PerceptionProfiles) {
+  for (const char* bad : {"webcam", "latency=-0.02", "rate=200", "dropout=1", "dropout=-0.5"}) {
+    const CommandResult r = run(
+        std::string("eval --controller zero --dataset 1d --seeds 1 --episodes 1 --perception ") +
+        bad);
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.out;
+    EXPECT_NE(r.out.find("valid: a profile (ideal, camera, degraded)"), std::string::npos) << r.out;
+  }
+  const std::string path = testing::TempDir() + "/evade_eval_camera.json";
+  const CommandResult r = run(
+      "eval --controller scripted --dataset 1d --seeds 1 --episodes 3 --perception camera --json " +
+      path);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("perception camera"), std::string::npos) << r.out;
+  FILE* f = std::fopen(path.c_str(), "r");
+  ASSERT_NE(f, nullptr);
+  const auto j = nlohmann::json::parse(f);
+  std::fclose(f);
+  EXPECT_EQ(j["perception"]["spec"], "camera");
+  EXPECT_EQ(j["perception"]["rate_hz"], 30.0);
+  EXPECT_EQ(j["perception"]["latency_s"], 0.04);
+  EXPECT_EQ(j["nonfinite_commands"], 0);
+}
+
+// evade stress: every cell of the grid and the stress ranges in the JSON, bad input exits 2
+// before any work, no JSON left behind.
+TEST(CliStress, GridJsonAndBadInput) {
+  const std::string path = testing::TempDir() + "/evade_stress.json";
+  std::remove(path.c_str());
+  const CommandResult bad = run("stress --controller nonsense --json " + path);
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_NE(bad.out.find("--controller"), std::string::npos) << bad.out;
+  std::FILE* none = std::fopen(path.c_str(), "r");
+  EXPECT_EQ(none, nullptr);
+  if (none) std::fclose(none);
+  const CommandResult r =
+      run("stress --controller zero --dataset 1d --seeds 1 --episodes 1 --json " + path);
+  ASSERT_EQ(r.status, 0) << r.out;
+  FILE* f = std::fopen(path.c_str(), "r");
+  ASSERT_NE(f, nullptr);
+  const auto j = nlohmann::json::parse(f);
+  std::fclose(f);
+  ASSERT_EQ(j["cells"].size(), 5u * 3u * 2u + 3u);
+  int stress = 0;
+  for (const auto& c : j["cells"]) {
+    for (const char* key : {"success", "collision", "collision_moving", "failure"})
+      EXPECT_TRUE(c[key].contains("mean")) << key;
+    if (c["ranges"] == "stress") {
+      ++stress;
+      EXPECT_EQ(c["stress_ranges"]["speed_scale"], 1.25);
+      EXPECT_EQ(c["stress_ranges"]["radius_max"], 0.10);
+    }
+  }
+  EXPECT_EQ(stress, 3);
+  EXPECT_EQ(j["cells"][8]["perception"]["latency_s"], 0.08);  // rate 30, latency 80 ms
+  EXPECT_EQ(j["cells"][8]["perception"]["rate_hz"], 30.0);
+}
+
 }  // namespace

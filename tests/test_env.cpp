@@ -307,7 +307,7 @@ TEST(Observation, PaperLayoutMatchesMujocoGeometry) {
   };
   double worst = 0;
   for (int n = 0; n < 500; ++n) {
-    RawInputs in;
+    RawInputs in{};
     for (int j = 0; j < 6; ++j) {
       in.q[j] = static_cast<float>(u(-ur5e::kPi, ur5e::kPi));
       d->qpos[model()->joint_qpos(j)] = in.q[j];

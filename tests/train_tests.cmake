@@ -31,3 +31,7 @@ evade_add_test(test_oracle
   SOURCES test_oracle.cpp
   LIBS evade::train)
 add_dependencies(test_oracle evade)
+# Perception profiles, measurement stamps and the rich_stamped observation (issue 15).
+evade_add_test(test_perception
+  SOURCES test_perception.cpp
+  LIBS evade::train)

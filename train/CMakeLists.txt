@@ -14,6 +14,7 @@ add_library(evade_train STATIC
   sim/obstacle_motion.cpp
   sim/perturbation.cpp
   sim/task_sampler.cpp
+  sim/perception.cpp
   sim/reach_env.cpp
   sim/vec_env.cpp
   # common/: host utilities (thread pool)
@@ -32,6 +33,7 @@ add_library(evade_train STATIC
   apf/apf_fit.cpp
   # eval/: the evaluation protocol
   eval/evaluator.cpp
+  eval/eval_json.cpp
   eval/fault_injection.cpp
   # sac/: the Soft Actor-Critic trainer
   sac/train_config.cpp
@@ -75,6 +77,7 @@ add_executable(evade
   cli/cmd_mjcf.cpp
   cli/parse.cpp
   cli/cmd_eval.cpp
+  cli/cmd_stress.cpp
   cli/output_file.cpp
   cli/cmd_train.cpp
   cli/cmd_fit_apf.cpp

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 
 #include "evade/codegen/hexfloat.hpp"
@@ -10,6 +11,14 @@
 
 namespace evade {
 namespace {
+
+// The generated code's name of a layout's enum value; empty if it has none.
+std::string layout_enum_name(const std::string& layout) {
+  if (layout == "paper") return "kPaper";
+  if (layout == "rich") return "kRich";
+  if (layout == "rich_stamped") return "kRichStamped";
+  return "";
+}
 
 std::string str(long v) {
   return std::to_string(v);
@@ -258,7 +267,7 @@ std::string emit_header(const EmitInput& in) {
   s += "constexpr char kModelFile[] = \"" + cpp_string_body(in.model_file) + "\";\n";
   s += "constexpr char kContentHash[] = \"" + in.content_hash + "\";\n";
   s += "constexpr char kGeneratorVersion[] = \"" + std::string(kGeneratorVersion) + "\";\n\n";
-  const std::string layout_enum = m.layout_name == "rich" ? "kRich" : "kPaper";
+  const std::string layout_enum = layout_enum_name(m.layout_name);
   s += "constexpr evade::ObsLayout kObsLayout = evade::ObsLayout::" + layout_enum + ";\n";
   s += "constexpr int kObsDim = " + str(m.obs_dim) + ";  // observation floats (layout \"" +
        m.layout_name + "\")\n";
@@ -489,6 +498,13 @@ void append_bits_rows(std::string* s, const std::vector<float>& values, const st
   *s += "  // " + comment + "\n";
 }
 
+// The raw inputs' 32-bit words, as floats only to be printed as bits (obstacle_new included).
+std::vector<float> raw_input_words(const RawInputs& in) {
+  std::vector<float> words(kRawInputFloats);
+  std::memcpy(words.data(), &in, sizeof in);
+  return words;
+}
+
 void append_flag_rows(std::string* s, const std::vector<uint32_t>& flags) {
   for (size_t k = 0; k < flags.size(); k += kValuesPerLine) {
     *s += "    ";
@@ -524,9 +540,8 @@ void emit_golden_filter(const GoldenSet& g, std::string* out) {
        ";\n";
   s += "inline constexpr uint32_t kApproachInputs[kNumApproachSteps][kRawInputFloats] = {\n";
   for (size_t k = 0; k < g.approach_inputs.size(); ++k) {
-    const float* f = &g.approach_inputs[k].q[0];
-    append_bits_rows(&s, std::vector<float>(f, f + kRawInputFloats),
-                     "step " + str(static_cast<long>(k)), k + 1 == g.approach_inputs.size());
+    append_bits_rows(&s, raw_input_words(g.approach_inputs[k]), "step " + str(static_cast<long>(k)),
+                     k + 1 == g.approach_inputs.size());
   }
   s += "};\n\n";
   s += "inline constexpr uint32_t kApproachQdot[kNumApproachSteps][kActDim] = {\n";
@@ -558,7 +573,8 @@ std::string emit_golden(const EmitInput& in) {
   s += "constexpr int kNumPolicyCases = " + str(static_cast<long>(g.policy_obs.size())) + ";\n";
   s += "constexpr int kNumSteps = " + str(static_cast<long>(g.step_inputs.size())) + ";\n";
   s += "constexpr int kRawInputFloats = " + str(kRawInputFloats) +
-       ";  // q[6], target[3], obstacle_centre[3], obstacle_radius\n\n";
+       ";  // q[6], target[3], obstacle_centre[3], obstacle_radius, obstacle_age, "
+       "obstacle_new (uint32)\n\n";
 
   s += "// policy(): network inputs.\n";
   s += "inline constexpr uint32_t kPolicyObs[kNumPolicyCases][kObsDim] = {\n";
@@ -575,9 +591,8 @@ std::string emit_golden(const EmitInput& in) {
   s += "// controller_step(): raw inputs of a sequence that starts from reset().\n";
   s += "inline constexpr uint32_t kStepInputs[kNumSteps][kRawInputFloats] = {\n";
   for (size_t k = 0; k < g.step_inputs.size(); ++k) {
-    const float* f = &g.step_inputs[k].q[0];
-    const std::vector<float> raw(f, f + kRawInputFloats);
-    append_bits_rows(&s, raw, "step " + str(static_cast<long>(k)), k + 1 == g.step_inputs.size());
+    append_bits_rows(&s, raw_input_words(g.step_inputs[k]), "step " + str(static_cast<long>(k)),
+                     k + 1 == g.step_inputs.size());
   }
   s += "};\n\n";
   s += "// controller_step(): expected qdot_cmd.\n";
@@ -601,7 +616,7 @@ inline float float_of(uint32_t bits) noexcept {
 
 inline evade::RawInputs step_input(int step) noexcept {
   static_assert(sizeof(evade::RawInputs) == kRawInputFloats * sizeof(float), "RawInputs layout");
-  evade::RawInputs in;
+  evade::RawInputs in{};
   std::memcpy(&in, kStepInputs[step], sizeof in);
   return in;
 }
@@ -636,7 +651,7 @@ inline CheckResult check_all() noexcept {
   // The approach sequence, from reset(): the filter acts.
   reset(&state);
   for (int k = 0; k < kNumApproachSteps; ++k) {
-    evade::RawInputs in;
+    evade::RawInputs in{};
     std::memcpy(&in, kApproachInputs[k], sizeof in);
     float qdot[kActDim];
     controller_step(in, &state, qdot);
@@ -662,6 +677,9 @@ std::string observation_layout_description(const std::string& layout_name) {
   if (layout_name == "paper") return paper;
   if (layout_name == "rich")
     return paper + ", obstacle centre - ee[3], obstacle velocity estimate[3], previous action[6]";
+  if (layout_name == "rich_stamped")
+    return "rich's entries from the obstacle measurement's stamps: centre extrapolated to now, "
+           "velocity fitted over capture times";
   return "see runtime/include/evade/runtime/observation_layout.hpp";
 }
 
@@ -669,7 +687,7 @@ GeneratedSources emit_sources(const EmitInput& input) {
   if (input.policy == nullptr || input.golden == nullptr)
     throw std::invalid_argument("emit_sources: policy and golden set are required");
   const std::string& layout = input.policy->model().layout_name;
-  if (layout != "paper" && layout != "rich")
+  if (layout_enum_name(layout).empty())
     throw std::invalid_argument("emit_sources: layout '" + layout + "' has no generated name");
   return {emit_header(input), emit_source(input), emit_golden(input)};
 }

@@ -41,17 +41,26 @@ std::vector<RawInputs> golden_step_inputs() {
     velocity[a] = rng.uniform(-1.5, 1.5) * spec::kControlDt;  // m per step
   }
   const double radius = rng.uniform(spec::kObstacleRadiusMin, spec::kObstacleRadiusMax);
+  // Obstacle stamps as a 30 Hz camera 40 ms late gives them: a new measurement every third step
+  // (step 7's dropped: the last one is seen for six steps), ageing by 10 ms while it is held.
   std::vector<RawInputs> steps(kGoldenSteps);
+  int capture_step = 0;
   for (int k = 0; k < kGoldenSteps; ++k) {
     RawInputs& in = steps[static_cast<size_t>(k)];
     for (int j = 0; j < ur5e::kNumJoints; ++j)
       in.q[j] = static_cast<float>(q[j] + k * dq[j] + rng.uniform(-0.002, 0.002));
+    const bool arrives = k % 3 == 0 && k != 6;
+    if (arrives) capture_step = k;
     for (int a = 0; a < 3; ++a) {
       in.target[a] = static_cast<float>(target[a]);
-      in.obstacle_centre[a] =
-          static_cast<float>(centre[a] + k * velocity[a] + rng.uniform(-0.005, 0.005));
+      const double noise = rng.uniform(-0.005, 0.005);
+      in.obstacle_centre[a] = arrives || k == 0
+                                  ? static_cast<float>(centre[a] + (k - 4) * velocity[a] + noise)
+                                  : steps[static_cast<size_t>(k - 1)].obstacle_centre[a];
     }
     in.obstacle_radius = static_cast<float>(radius);
+    in.obstacle_age = static_cast<float>(0.04 + (k - capture_step) * spec::kControlDt);
+    in.obstacle_new = arrives ? 1u : 0u;
   }
   steps.back().q[2] = std::numeric_limits<float>::quiet_NaN();  // a failed sensor
   return steps;
@@ -119,7 +128,7 @@ void add_approach_sequence(const PreparedPolicy& policy, const SafetyFilterConfi
   const double radius = spec::kObstacleRadiusMax;
   ReferenceStep ref(policy, &filter);
   for (int k = 0; k < kGoldenApproachSteps; ++k) {
-    RawInputs in;
+    RawInputs in{};
     for (int j = 0; j < ur5e::kNumJoints; ++j) in.q[j] = q[j];
     const double s = 0.5 - 1.5 * spec::kControlDt * k;  // distance along dir [m]
     for (int a = 0; a < 3; ++a) {
@@ -128,6 +137,7 @@ void add_approach_sequence(const PreparedPolicy& policy, const SafetyFilterConfi
           static_cast<float>(aim_d[a] + s * dir[a] / len + rng.uniform(-0.002, 0.002));
     }
     in.obstacle_radius = static_cast<float>(radius);
+    in.obstacle_new = 1u;  // ideal perception: a fresh measurement every cycle, age 0
     if (k == 56) in.obstacle_centre[1] = std::numeric_limits<float>::quiet_NaN();
     std::vector<float> obs;
     uint32_t flags = 0;

@@ -1,5 +1,6 @@
 // The host software-in-the-loop HAL: the MuJoCo benchmark environment's noisy inputs of this
-// cycle, stamped with the simulated clock (fresh every cycle, as in `policy+apf:`), and the
+// cycle, stamped with the simulated clock (joints fresh every cycle; the obstacle captured its
+// perception age ago, as in `policy+apf:`), and the
 // command kept for the environment. The compute timer is the host's steady clock [ns].
 #pragma once
 
@@ -36,7 +37,8 @@ class SilHal {
   void read_obstacle(ObstacleSample* s) {
     for (int a = 0; a < 3; ++a) s->centre[a] = in_.obstacle_centre[a];
     s->radius = in_.obstacle_radius;
-    s->stamp_us = now_us_;
+    // Captured obstacle_age ago (0 under ideal perception: fresh every cycle).
+    s->stamp_us = now_us_ - static_cast<uint32_t>(in_.obstacle_age * 1e6f + 0.5f);
   }
   void write_command(const float qdot[ur5e::kNumJoints]) {
     for (int j = 0; j < ur5e::kNumJoints; ++j) command_[j] = qdot[j];

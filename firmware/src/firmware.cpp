@@ -32,17 +32,26 @@ void firmware_reset(const FirmwareConfig& config, FirmwareState* state) {
   cycle_stats_reset(&state->stats);
   for (uint32_t& c : state->source_count) c = 0;
   for (uint32_t& c : state->reason_count) c = 0;
+  state->obstacle_stamp_us = 0;
+  state->has_obstacle_stamp = false;
 }
 
 const CycleOutput& firmware_compute(const FirmwareConfig& config, FirmwareState* state,
                                     const CycleInputs& in) {
-  RawInputs raw;
+  RawInputs raw{};
   for (int j = 0; j < ur5e::kNumJoints; ++j) raw.q[j] = in.joints.q[j];
   for (int a = 0; a < 3; ++a) {
     raw.target[a] = in.target[a];
     raw.obstacle_centre[a] = in.obstacle.centre[a];
   }
   raw.obstacle_radius = in.obstacle.radius;
+  // The measurement's age from its stamp (wrap-around arithmetic; a stamp from the future reads
+  // as a huge age, which the supervisor's rule 2 stops on), and whether it is new this cycle.
+  raw.obstacle_age = static_cast<float>(in.now_us - in.obstacle.stamp_us) * 1e-6f;
+  raw.obstacle_new =
+      !state->has_obstacle_stamp || in.obstacle.stamp_us != state->obstacle_stamp_us ? 1u : 0u;
+  state->obstacle_stamp_us = in.obstacle.stamp_us;
+  state->has_obstacle_stamp = true;
 
   // The policy runs every cycle, as in training (constant cycle time; a NaN input gives NaN
   // actions, which the supervisor refuses).

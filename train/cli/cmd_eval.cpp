@@ -1,15 +1,12 @@
 // evade eval --controller KIND[:ARG] --dataset 1d|2d|3d|combined [--seeds 10] [--episodes 100]
 //            [--seed-base 1000000000] [--threads 2] [--json out.json] [--record dir]
-//            [--faults KIND[:RATE[:CYCLES]],...]
+//            [--faults KIND[:RATE[:CYCLES]],...] [--perception PROFILE|k=v,...]
 // Runs the benchmark's evaluation protocol and prints the Table II block.
 #include <cstdio>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "controllers/apf_supervised_controller.hpp"
-#include "controllers/filter_controller.hpp"
-#include "eval/evaluator.hpp"
+#include "eval/eval_json.hpp"
 #include "output_file.hpp"
 
 namespace evade::cli {
@@ -28,78 +25,8 @@ struct EvalArgs {
   bool no_obstacle = false;
   bool no_noise = false;
   std::string faults;
+  std::string perception = "ideal";
 };
-
-// Benchmark v2's contact report of one collision.
-nlohmann::json contact_json(const ContactReport& c) {
-  nlohmann::json j = {{"kind", contact_kind_name(c.kind)},
-                      {"geometry", ur5e::kCapsules[c.capsule].name},
-                      {"time", c.time},
-                      {"step", c.step},
-                      {"substep", c.substep},
-                      {"depth", c.depth},
-                      {"point", {c.point[0], c.point[1], c.point[2]}},
-                      {"robot_speed", c.robot_speed},
-                      {"relative_speed", c.relative_speed},
-                      {"moving", c.moving}};
-  if (c.other_capsule >= 0) j["other_geometry"] = ur5e::kCapsules[c.other_capsule].name;
-  return j;
-}
-
-nlohmann::json report_json(const EvalReport& r, const std::string& controller) {
-  auto ms = [](const MeanStd& m) { return nlohmann::json{{"mean", m.mean}, {"std", m.std}}; };
-  nlohmann::json j;
-  j["controller"] = controller;
-  j["dataset"] = dataset_name(r.options.dataset);
-  j["benchmark_version"] = spec::kBenchmarkVersion;
-  j["seed_base"] = r.options.seed_base;
-  j["episodes_per_seed"] = r.options.episodes;
-  j["summary"] = {{"success", ms(r.success)},
-                  {"collision", ms(r.collision)},
-                  {"collision_moving", ms(r.collision_moving)},
-                  {"collision_standstill", ms(r.collision_standstill)},
-                  {"failure", ms(r.failure)},
-                  {"episode_length", ms(r.episode_length)}};
-  j["seeds"] = nlohmann::json::array();
-  for (const SeedRates& s : r.seeds)
-    j["seeds"].push_back({{"seed", s.seed},
-                          {"success", s.success},
-                          {"collision", s.collision},
-                          {"collision_moving", s.collision_moving},
-                          {"collision_standstill", s.collision_standstill},
-                          {"failure", s.failure},
-                          {"episode_length", s.episode_length}});
-  j["episodes"] = nlohmann::json::array();
-  for (const EpisodeResult& e : r.episodes) {
-    nlohmann::json ep = {{"seed", e.seed},
-                         {"index", e.index},
-                         {"outcome", outcome_name(e.outcome)},
-                         {"type", motion_type_name(e.type)},
-                         {"steps", e.steps},
-                         {"min_clearance", e.min_clearance},
-                         {"return", e.episode_return}};
-    if (e.has_contact) ep["contact"] = contact_json(e.contact);
-    j["episodes"].push_back(ep);
-  }
-  j["wall_time_s"] = r.wall_time_s;
-  j["steps_per_s_time"] = r.env_steps_per_s;
-  j["threads"] = r.options.threads;
-  return j;
-}
-
-// Each injected kind: its parameters and the share of cycles it was active.
-nlohmann::json faults_json(const EvalReport& r) {
-  nlohmann::json j = nlohmann::json::object();
-  for (const FaultSpec& f : r.options.faults) {
-    const long long n = r.fault_cycles[static_cast<int>(f.kind)];
-    j[fault_kind_name(f.kind)] = {
-        {"rate_per_s", f.rate},
-        {"burst_cycles", f.cycles},
-        {"active_cycles", n},
-        {"active_percent", r.total_cycles > 0 ? 100.0 * n / r.total_cycles : 0.0}};
-  }
-  return j;
-}
 
 std::string format_faults(const EvalReport& r) {
   std::string s = "  Faults active:";
@@ -180,6 +107,10 @@ void register_eval(CLI::App& app) {
                   "Inject faults, KIND[:RATE[:CYCLES]][,...]: policy-nan, policy-range, "
                   "obstacle-stale, obstacle-frozen, joints-stale, joints-frozen; RATE bursts/s "
                   "(default 1), CYCLES per burst (default 20 = 0.2 s)");
+  cmd->add_option("--perception", a.perception,
+                  "How the obstacle is measured (benchmark v2, item 4): ideal (default), camera, "
+                  "degraded, or rate=HZ,latency=S,noise=M,dropout=P (a profile then keys to "
+                  "override; a value LO..HI is drawn per episode)");
   cmd->callback([] {
     EvalOptions o;
     if (!parse_dataset(a.dataset, &o.dataset))
@@ -189,6 +120,11 @@ void register_eval(CLI::App& app) {
     if (a.episodes < 1)
       throw CliError("--episodes: must be >= 1, got " + std::to_string(a.episodes));
     if (a.threads < 1) throw CliError("--threads: must be >= 1, got " + std::to_string(a.threads));
+    try {
+      o.env.perception = parse_perception(a.perception);
+    } catch (const std::invalid_argument& e) {
+      throw CliError(std::string("--perception: ") + e.what());
+    }
     if (!a.faults.empty()) {  // before the controller: a bad --faults is named first
       try {
         o.faults = parse_faults(a.faults);
@@ -200,21 +136,9 @@ void register_eval(CLI::App& app) {
             "--faults: not supported for firmware: controllers (the fault would have to enter "
             "the firmware between its policy and its supervisor); use policy+apf: instead");
     }
-    ControllerFactory factory;
-    std::shared_ptr<SupervisorUsage> usage;
-    std::shared_ptr<SafetyFilterUsage> filter_usage;
+    EvalController controller;
     try {
-      SupervisedSpec supervised;  // policy+apf / supervised: count the sources it used
-      FilterSpec filtered;        // policy+filter / filter: count the cycles it acted
-      if (parse_supervised_spec(a.controller, &supervised)) {
-        usage = std::make_shared<SupervisorUsage>();
-        factory = make_supervised_factory(supervised, usage);
-      } else if (parse_filter_spec(a.controller, &filtered)) {
-        filter_usage = std::make_shared<SafetyFilterUsage>();
-        factory = make_filter_factory(filtered, filter_usage);
-      } else {
-        factory = make_controller_factory(a.controller);
-      }
+      controller = make_eval_controller(a.controller, o.env.perception);
     } catch (const std::invalid_argument& e) {
       throw CliError(std::string("--controller: ") + e.what());
     }
@@ -225,18 +149,16 @@ void register_eval(CLI::App& app) {
     o.env.obstacle = !a.no_obstacle;
     o.env.observation_noise = o.env.action_noise = !a.no_noise;
     o.env.record = !a.record_dir.empty();
-    const EvalReport report = evaluate(factory, o, SimModel::load());
+    const EvalReport report = evaluate(controller.factory, o, SimModel::load());
     std::printf("%s", format_table(report, a.controller).c_str());
-    if (usage) std::printf("%s", usage->format().c_str());
-    if (filter_usage) std::printf("%s", filter_usage->format().c_str());
+    if (controller.supervisor_usage)
+      std::printf("%s", controller.supervisor_usage->format().c_str());
+    if (controller.filter_usage) std::printf("%s", controller.filter_usage->format().c_str());
     if (!o.faults.empty()) std::printf("%s", format_faults(report).c_str());
     std::printf("  (%.1f s wall, %.0f env steps/s on %d thread%s)\n", report.wall_time_s,
                 report.env_steps_per_s, o.threads, o.threads == 1 ? "" : "s");
     if (!a.json_path.empty()) {
-      nlohmann::json j = report_json(report, a.controller);
-      if (usage) j["supervisor"] = usage->to_json();
-      if (filter_usage) j["safety_filter"] = filter_usage->to_json();
-      if (!o.faults.empty()) j["faults"] = faults_json(report);
+      const nlohmann::json j = eval_report_json(report, a.controller, controller);
       write_file_atomic(a.json_path, j.dump(1) + "\n");
     }
     if (!a.record_dir.empty()) write_records(report, a.record_dir);

@@ -15,6 +15,7 @@ struct CliError : std::runtime_error {
 void register_fk(CLI::App& app);
 void register_mjcf(CLI::App& app);
 void register_eval(CLI::App& app);
+void register_stress(CLI::App& app);
 void register_train(CLI::App& app);
 void register_fit_apf(CLI::App& app);
 

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   evade::cli::register_fk(app);
   evade::cli::register_mjcf(app);
   evade::cli::register_eval(app);
+  evade::cli::register_stress(app);
   evade::cli::register_train(app);
   evade::cli::register_fit_apf(app);
   try {

@@ -87,7 +87,8 @@ void ApfSupervisedController::step(const RawInputs& in, double qdot_cmd[ur5e::kN
   si.raw = in;
   si.now_us = cycle_ * 10000u;  // simulated 100 Hz clock; the inputs are this cycle's
   si.joint_stamp_us = si.now_us;
-  si.obstacle_stamp_us = si.now_us;
+  // Captured obstacle_age ago (perception profile; 0 under ideal).
+  si.obstacle_stamp_us = si.now_us - static_cast<uint32_t>(in.obstacle_age * 1e6f + 0.5f);
   if (faults_) {  // the injector's clock: stale faults hold a stamp
     si.now_us = faults_->stamps().now_us;
     si.joint_stamp_us = faults_->stamps().joint_us;
@@ -147,9 +148,15 @@ bool parse_supervised_spec(const std::string& spec, SupervisedSpec* out) {
         throw std::invalid_argument("controller '" + kind + "': hold=" + value +
                                     " is not a cycle count >= 0");
       s.apf_hold_cycles = static_cast<int>(v);
+    } else if (key == "obstacle_age") {
+      const double v = std::strtod(value.c_str(), &end);
+      if (value.empty() || *end != '\0' || !std::isfinite(v) || v <= 0 || v > 4000)
+        throw std::invalid_argument("controller '" + kind + "': obstacle_age=" + value +
+                                    " is not a time > 0 [s]");
+      s.obstacle_age = v;
     } else {
       throw std::invalid_argument("controller '" + kind + "': unknown option '" + opt +
-                                  "' (known: clearance=M, hold=N)");
+                                  "' (known: clearance=M, hold=N, obstacle_age=S)");
     }
   }
   *out = s;
@@ -163,6 +170,8 @@ ControllerFactory make_supervised_factory(const SupervisedSpec& spec,
   config.apf = apf_params_cast<float>(load_apf_param_file(spec.apf_params).params);
   config.apf_clearance = spec.apf_clearance;
   config.apf_hold_cycles = spec.apf_hold_cycles;
+  if (spec.obstacle_age > 0)
+    config.max_obstacle_age_us = static_cast<uint32_t>(std::ceil(spec.obstacle_age * 1e6));
   return [primary, config, usage] {
     return std::make_unique<ApfSupervisedController>(primary(), config, usage);
   };

@@ -60,6 +60,7 @@ struct SupervisedSpec {
   std::string apf_params;       // APF parameter file
   float apf_clearance = -1.0f;  // rule 7 off
   int apf_hold_cycles = 10;
+  double obstacle_age = -1.0;  // [s] supervisor's obstacle watchdog; < 0: SupervisorConfig's
 };
 
 // Parses the two syntaxes above. Returns false if `spec` is neither kind; throws

@@ -41,9 +41,27 @@ ControllerFactory make_controller_factory(const std::string& spec) {
         arg.empty() ? apf_hand_picked_params<double>() : load_apf_param_file(arg).params;
     return [params] { return std::make_unique<ApfController>(params); };
   }
-  if (kind == "policy") {  // policy:MODEL.safetensors, run by the reference evaluator
-    const std::shared_ptr<const PreparedPolicy> policy = load_policy_for_controller(arg);
-    return [policy] { return std::make_unique<PolicyController>(policy); };
+  if (kind == "policy") {  // policy:MODEL.safetensors[,latency_comp=on], the reference evaluator
+    std::string path = arg;
+    bool latency_comp = false;
+    const size_t comma = arg.find(',');
+    if (comma != std::string::npos) {
+      path = arg.substr(0, comma);
+      const std::string option = arg.substr(comma + 1);
+      if (option != "latency_comp=on" && option != "latency_comp=off")
+        throw std::invalid_argument("controller 'policy': unknown option '" + option +
+                                    "' (known: latency_comp=on|off)");
+      latency_comp = option == "latency_comp=on";
+    }
+    const std::shared_ptr<const PreparedPolicy> policy = load_policy_for_controller(path);
+    const ObsLayout layout = policy->view().layout;
+    if (latency_comp && latency_compensated(layout) == layout)
+      throw std::invalid_argument(
+          "controller 'policy': latency_comp=on needs a model of layout rich (its compensated "
+          "form is rich_stamped); '" +
+          path + "' has layout " + obs_layout_info(layout).name);
+    return
+        [policy, latency_comp] { return std::make_unique<PolicyController>(policy, latency_comp); };
   }
   throw std::invalid_argument(
       "unknown controller kind '" + kind +

@@ -1,5 +1,6 @@
 #include "controllers/firmware_controller.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "apf/apf_params_file.hpp"
@@ -28,8 +29,10 @@ void FirmwareController::step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoi
 }
 
 firmware::FirmwareConfig firmware_config(const std::string& apf_params, float apf_clearance,
-                                         int apf_hold_cycles) {
+                                         int apf_hold_cycles, double obstacle_age) {
   firmware::FirmwareConfig config;
+  if (obstacle_age > 0)
+    config.supervisor.max_obstacle_age_us = static_cast<uint32_t>(std::ceil(obstacle_age * 1e6));
   config.supervisor.apf = apf_params_cast<float>(load_apf_param_file(apf_params).params);
   config.supervisor.apf_clearance = apf_clearance;
   config.supervisor.apf_hold_cycles = apf_hold_cycles;
@@ -100,7 +103,7 @@ bool make_firmware_factory(const std::string& spec, ControllerFactory* out) {
   }
   check_compiled_model(s.primary.substr(std::string("policy:").size()));
   firmware::FirmwareConfig config =
-      firmware_config(s.apf_params, s.apf_clearance, s.apf_hold_cycles);
+      firmware_config(s.apf_params, s.apf_clearance, s.apf_hold_cycles, s.obstacle_age);
   if (filter) {
     config.filter.enabled = true;
     if (!filter_params.empty()) config.filter.config = load_safety_filter_param_file(filter_params);

@@ -36,8 +36,9 @@ class FirmwareController : public Controller {
 // naming the part that is wrong (syntax, parameter file, a model other than the compiled one).
 bool make_firmware_factory(const std::string& spec, ControllerFactory* out);
 
-// The firmware configuration for an APF parameter file and the clearance rule (as policy+apf).
+// The firmware configuration for an APF parameter file, the clearance rule and the obstacle
+// watchdog [s] (as policy+apf; obstacle_age <= 0 keeps SupervisorConfig's).
 firmware::FirmwareConfig firmware_config(const std::string& apf_params, float apf_clearance,
-                                         int apf_hold_cycles);
+                                         int apf_hold_cycles, double obstacle_age = -1.0);
 
 }  // namespace evade

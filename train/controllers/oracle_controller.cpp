@@ -102,7 +102,7 @@ void OracleController::begin_episode(const EpisodeSpec& episode) {
 }
 
 void OracleController::guide_command(ModelState* s, int k, Command* u) {
-  RawInputs in;
+  RawInputs in{};
   for (int j = 0; j < kJ; ++j) in.q[j] = static_cast<float>(s->q[j]);
   for (int a = 0; a < 3; ++a) {
     in.target[a] = static_cast<float>(episode_.target[a]);

@@ -10,10 +10,12 @@ EVADE_STRICT_FP_FILE
 
 namespace evade {
 
-PolicyController::PolicyController(std::shared_ptr<const PreparedPolicy> policy)
+PolicyController::PolicyController(std::shared_ptr<const PreparedPolicy> policy, bool latency_comp)
     : policy_(std::move(policy)),
+      view_(policy_->view()),
       obs_(static_cast<size_t>(policy_->view().obs_dim), 0.0f),
       scratch_(static_cast<size_t>(policy_->scratch_floats()), 0.0f) {
+  if (latency_comp) view_.layout = latency_compensated(view_.layout);
   reset();
 }
 
@@ -23,7 +25,7 @@ void PolicyController::reset() {
 }
 
 void PolicyController::step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoints]) {
-  policy_controller_step(policy_->view(), in, &state_, obs_.data(), &fk_, scratch_.data(), qdot_);
+  policy_controller_step(view_, in, &state_, obs_.data(), &fk_, scratch_.data(), qdot_);
   for (int j = 0; j < ur5e::kNumJoints; ++j) qdot_cmd[j] = static_cast<double>(qdot_[j]);
 }
 

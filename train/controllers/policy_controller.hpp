@@ -17,7 +17,10 @@ namespace evade {
 class PolicyController : public Controller {
  public:
   // The prepared model is immutable and shared by all controllers of a factory.
-  explicit PolicyController(std::shared_ptr<const PreparedPolicy> policy);
+  // latency_comp: a rich model's observation built as rich_stamped (same entries, from the
+  // measurement stamps: velocity over capture times, centre extrapolated to now).
+  explicit PolicyController(std::shared_ptr<const PreparedPolicy> policy,
+                            bool latency_comp = false);
   void reset() override;
   void step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoints]) override;
 
@@ -27,6 +30,7 @@ class PolicyController : public Controller {
 
  private:
   std::shared_ptr<const PreparedPolicy> policy_;
+  PolicyView view_;  // the policy's, its layout compensated if asked
   ObsState state_{};
   FkResult<float> fk_{};
   std::vector<float> obs_;

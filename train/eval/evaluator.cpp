@@ -54,12 +54,13 @@ EvalReport evaluate(const ControllerFactory& factory, const EvalOptions& options
     }
   }
   std::vector<std::array<long long, kNumFaultKinds>> fault_cycles(total);
+  std::vector<long long> nonfinite(static_cast<size_t>(total), 0);
   const auto t0 = std::chrono::steady_clock::now();
   pool.parallel_for(total, [&](int item, int worker) {
     const uint64_t seed = options.seed_base + static_cast<uint64_t>(item / options.episodes);
     const int index = item % options.episodes;
     Rng rng = episode_rng(seed, static_cast<uint64_t>(index));
-    const EpisodeSpec episode = sample_episode(options.dataset, rng);
+    const EpisodeSpec episode = sample_episode(options.dataset, rng, options.ranges);
     ReachEnv& env = *envs[worker];
     Controller& controller = *controllers[worker];
     env.reset(episode);
@@ -77,6 +78,7 @@ EvalReport evaluate(const ControllerFactory& factory, const EvalOptions& options
         controller.step(in, qdot);
         if (!faults_inside[worker]) fault->corrupt_command(qdot);
       }
+      for (int j = 0; j < ur5e::kNumJoints; ++j) nonfinite[item] += !std::isfinite(qdot[j]);
       env.step_velocity(qdot);
     }
     for (int k = 0; k < kNumFaultKinds; ++k)
@@ -108,6 +110,7 @@ EvalReport evaluate(const ControllerFactory& factory, const EvalOptions& options
       rates.failure += is_failure(r.outcome);
       rates.episode_length += r.steps;
       total_steps += r.steps;
+      report.nonfinite_commands += nonfinite[s * options.episodes + e];
       for (int k = 0; k < kNumFaultKinds; ++k)
         report.fault_cycles[k] += fault_cycles[s * options.episodes + e][k];
     }
@@ -141,13 +144,15 @@ std::string format_table(const EvalReport& report, const std::string& title) {
   char buf[1024];
   const EvalOptions& o = report.options;
   std::snprintf(buf, sizeof buf,
-                "%s — dataset %s, benchmark v%d, %d seeds x %d episodes (seeds %llu..%llu)\n"
+                "%s — dataset %s, benchmark v%d, perception %s, %d seeds x %d episodes (seeds "
+                "%llu..%llu)\n"
                 "  Success Rate (%%)    %6.2f ± %5.2f\n"
                 "  Collision Rate (%%)  %6.2f ± %5.2f  (moving %.2f, standstill %.2f)\n"
                 "  Failure Rate (%%)    %6.2f ± %5.2f\n"
                 "  Episode length      %7.1f ± %5.1f steps\n",
-                title.c_str(), dataset_name(o.dataset), spec::kBenchmarkVersion, o.seeds,
-                o.episodes, static_cast<unsigned long long>(o.seed_base),
+                title.c_str(), dataset_name(o.dataset), spec::kBenchmarkVersion,
+                o.env.perception.text.c_str(), o.seeds, o.episodes,
+                static_cast<unsigned long long>(o.seed_base),
                 static_cast<unsigned long long>(o.seed_base + o.seeds - 1), report.success.mean,
                 report.success.std, report.collision.mean, report.collision.std,
                 report.collision_moving.mean, report.collision_standstill.mean, report.failure.mean,

@@ -25,6 +25,8 @@ struct EvalOptions {
   EnvOptions env;  // env.record keeps every episode's trajectory
   // Injected faults (evade eval --faults; eval/fault_injection.hpp); empty: none.
   std::vector<FaultSpec> faults;
+  // Episode ranges: Table I, or the stress ranges (evade stress; benchmark v2, item 5).
+  SamplerRanges ranges;
 };
 
 struct EpisodeResult {
@@ -64,6 +66,9 @@ struct EvalReport {
   // With faults: cycles in which each kind was active, over all episodes.
   long long fault_cycles[kNumFaultKinds] = {};
   long long total_cycles = 0;
+  // Command entries the controller gave as NaN or infinite (the environment holds the previous
+  // command then); a controller fit for a robot never does.
+  long long nonfinite_commands = 0;
 };
 
 // Throws std::invalid_argument for seeds < 1, episodes < 1 or threads < 1.

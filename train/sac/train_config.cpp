@@ -39,6 +39,8 @@ std::string TrainConfig::to_json() const {
   j["seed"] = seed;
   j["dataset"] = dataset_name(dataset);
   j["obs_layout"] = obs_layout_info(obs_layout).name;
+  j["perception"] = perception;
+  if (!init_from.empty()) j["init_from"] = init_from;
   j["num_envs"] = num_envs;
   j["total_steps"] = total_steps;
   j["hidden"] = hidden;
@@ -93,8 +95,20 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     } else if (k == "obs_layout") {
       ObsLayoutInfo info;
       if (!v.is_string() || !find_obs_layout(v.get<std::string>().c_str(), &info))
-        fail(source, k, "must be one of paper, rich, got " + v.dump());
+        fail(source, k, "must be one of paper, rich, rich_stamped, got " + v.dump());
       c.obs_layout = info.layout;
+    } else if (k == "perception") {
+      if (!v.is_string()) fail(source, k, "must be a perception spec string, e.g. \"camera\"");
+      try {
+        parse_perception(v.get<std::string>());
+      } catch (const std::invalid_argument& e) {
+        fail(source, k, e.what());
+      }
+      c.perception = v.get<std::string>();
+    } else if (k == "init_from") {
+      if (!v.is_string() || v.get<std::string>().empty())
+        fail(source, k, "must be the path of a networks.bin or checkpoint.bin");
+      c.init_from = v.get<std::string>();
     } else if (k == "num_envs") {
       c.num_envs = get_number<int>(v, k, source, 1, 256);
     } else if (k == "total_steps") {

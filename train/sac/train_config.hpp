@@ -44,7 +44,14 @@ struct TrainConfig {
   double init_log_alpha = 0.0;
   bool obs_norm = false;
   RewardWeights reward;
-  bool obstacle = true;            // false: obstacle parked far away (reaching-only sanity runs)
+  bool obstacle = true;  // false: obstacle parked far away (reaching-only sanity runs)
+  // How the obstacle is measured in training (sim/perception.hpp): a profile, keys, or ranges
+  // drawn per episode, e.g. "rate=15..100,latency=0..0.12,noise=0.005..0.015,dropout=0..0.1".
+  std::string perception = "ideal";
+  // Start from another run's networks.bin / checkpoint.bin (networks, entropy coefficient,
+  // normaliser; same hidden widths, observation size and obs_norm): fine-tuning. Its actor then
+  // collects the first learning_starts steps (no updates yet) instead of uniform actions.
+  std::string init_from;
   long checkpoint_every = 100000;  // environment steps
   long log_every = 5000;           // environment steps between metrics rows
   int threads = 2;                 // environment workers

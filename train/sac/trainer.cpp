@@ -70,6 +70,7 @@ VecEnvOptions venv_options(const TrainConfig& c) {
   o.layout = c.obs_layout;
   o.env.reward = c.reward;
   o.env.obstacle = c.obstacle;
+  o.env.perception = parse_perception(c.perception);
   return o;
 }
 
@@ -117,6 +118,26 @@ Trainer::Trainer(TrainConfig config, std::string run_dir, std::shared_ptr<const 
       demos_.back()->reset();
     }
   }
+  if (!config_.init_from.empty()) {
+    const std::vector<uint8_t> bytes = read_all(config_.init_from);
+    BinaryReader r(bytes.data(), bytes.size(), config_.init_from);
+    load_state(&r, false, /*networks_only=*/true);
+    std::fprintf(stderr, "[%s] networks, entropy coefficient and normaliser from %s\n",
+                 config_.name.c_str(), config_.init_from.c_str());
+  }
+}
+
+void Trainer::check_init_compatible(const TrainConfig& from) const {
+  auto refuse = [&](const std::string& key, const std::string& theirs, const std::string& ours) {
+    throw std::runtime_error("config 'init_from': " + config_.init_from + " was trained with " +
+                             key + " " + theirs + ", this config has " + ours);
+  };
+  if (obs_layout_info(from.obs_layout).dim != obs_layout_info(config_.obs_layout).dim)
+    refuse("obs_layout", obs_layout_info(from.obs_layout).name,
+           obs_layout_info(config_.obs_layout).name);
+  if (from.hidden != config_.hidden) refuse("hidden", "other widths", "these");
+  if (from.obs_norm != config_.obs_norm)
+    refuse("obs_norm", from.obs_norm ? "true" : "false", config_.obs_norm ? "true" : "false");
 }
 
 void Trainer::warmup_actions(Mat<float>* actions) {
@@ -199,28 +220,40 @@ void Trainer::save_state(BinaryWriter* w, bool full) const {
   }
 }
 
-void Trainer::load_state(BinaryReader* r, bool full) {
+void Trainer::load_state(BinaryReader* r, bool full, bool networks_only) {
   if (r->get<uint64_t>() != kCheckpointMagic)
     throw std::runtime_error("not an evade checkpoint (bad magic)");
-  if ((r->get<int>() == 1) != full) throw std::runtime_error("checkpoint kind mismatch");
+  const bool is_full = r->get<int>() == 1;
+  if (!networks_only && is_full != full) throw std::runtime_error("checkpoint kind mismatch");
   // Compared after parsing, so keys added since the checkpoint was written take their defaults.
   const std::string cfg = r->get_string();
-  if (parse_train_config(cfg, "checkpoint config").to_json() != config_.to_json())
+  const TrainConfig written = parse_train_config(cfg, "checkpoint config");
+  if (!networks_only && written.to_json() != config_.to_json())
     throw std::runtime_error("checkpoint was written with a different config:\n" + cfg);
-  steps_ = r->get<long>();
-  updates_ = r->get<long>();
-  episodes_ = r->get<long>();
-  wall_time_s_ = r->get<double>();
-  next_log_ = r->get<long>();
-  next_checkpoint_ = r->get<long>();
-  last_alpha_ = r->get<double>();
-  r->get_into(&action_rng_);
-  r->get_into(&replay_rng_);
-  r->get_into(&noise_rng_);
+  if (networks_only) check_init_compatible(written);
+  // Networks only (init_from): the counters, RNG states and episode window stay this run's.
+  long counters[3];  // steps, updates, episodes
+  for (long& c : counters) c = r->get<long>();
+  const double wall_time = r->get<double>();
+  const long next_log = r->get<long>(), next_checkpoint = r->get<long>();
+  const double last_alpha = r->get<double>();
+  Rng rngs[3] = {Rng(0), Rng(0), Rng(0)};  // action, replay, noise
+  for (Rng& g : rngs) r->get_into(&g);
   const std::vector<EpisodeStat> recent = r->get_vector<EpisodeStat>();
-  recent_.assign(recent.begin(), recent.end());
   load_agent(&agent_, r);
   normalizer_.load(r);
+  last_alpha_ = last_alpha;
+  if (networks_only) return;
+  steps_ = counters[0];
+  updates_ = counters[1];
+  episodes_ = counters[2];
+  wall_time_s_ = wall_time;
+  next_log_ = next_log;
+  next_checkpoint_ = next_checkpoint;
+  action_rng_ = rngs[0];
+  replay_rng_ = rngs[1];
+  noise_rng_ = rngs[2];
+  recent_.assign(recent.begin(), recent.end());
   if (full) {
     replay_.load(r);
     if (!demos_.empty()) demo_buffer_.load(r);
@@ -379,7 +412,8 @@ void Trainer::run(const std::function<bool()>& stop) {
   Mat<float> eps_pi(A, config_.batch_size), eps_next(A, config_.batch_size);
   while (steps_ < config_.total_steps) {
     std::copy(venv_.observations(), venv_.observations() + N * D, obs_before.begin());
-    const bool warming_up = steps_ < config_.learning_starts;
+    // Warming up: uniform or demonstrated actions; a run from init_from collects with its actor.
+    const bool warming_up = steps_ < config_.learning_starts && config_.init_from.empty();
     if (warming_up) {
       warmup_actions(&actions);
     } else {

@@ -62,7 +62,10 @@ class Trainer {
 
  private:
   void save_state(BinaryWriter* w, bool full) const;
-  void load_state(BinaryReader* r, bool full);
+  // networks_only: agent, entropy coefficient and normaliser from either kind of checkpoint of a
+  // compatible config (init_from); the counters, RNGs and episodes stay this run's.
+  void load_state(BinaryReader* r, bool full, bool networks_only = false);
+  void check_init_compatible(const TrainConfig& from) const;
   void log_row();
   void progress_line(bool force);
   double window_rate(double t) const;  // steps/s since rate_window_start_, at time t

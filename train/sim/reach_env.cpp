@@ -75,6 +75,31 @@ const char* contact_kind_name(ContactKind kind) {
 
 namespace {
 
+// The obstacle's true path during control step `step` (the perturbation offset interpolated
+// between its values at the step's start and end), or before the episode (the start offset).
+class PathOfStep : public ObstaclePerception::PathAt {
+ public:
+  PathOfStep(const EpisodeSpec& episode, bool obstacle, int step, const double off0[3],
+             const double off1[3])
+      : episode_(episode), obstacle_(obstacle), step_(step), off0_(off0), off1_(off1) {}
+  void centre(double t, double out[3]) const override {
+    if (!obstacle_) {
+      for (int a = 0; a < 3; ++a) out[a] = kParkedObstacle[a];
+      return;
+    }
+    const double w = std::max(0.0, (t - step_ * spec::kControlDt) / spec::kControlDt);
+    episode_.motion.nominal_position(t, out);
+    for (int a = 0; a < 3; ++a) out[a] += off0_[a] + w * (off1_[a] - off0_[a]);
+  }
+
+ private:
+  const EpisodeSpec& episode_;
+  bool obstacle_;
+  int step_;
+  const double* off0_;
+  const double* off1_;
+};
+
 Vec3<double> vec(const double v[3]) {
   return {v[0], v[1], v[2]};
 }
@@ -109,7 +134,6 @@ ReachEnv::ReachEnv(std::shared_ptr<const SimModel> model, EnvOptions options)
 void ReachEnv::reset(const EpisodeSpec& episode) {
   episode_ = episode;
   perturbation_ = episode_perturbation(episode_);
-  obstacle_obs_rng_ = noise_rng(episode_, NoiseStream::kObstacleObservation);
   joint_obs_rng_ = noise_rng(episode_, NoiseStream::kJointObservation);
   action_rng_ = noise_rng(episode_, NoiseStream::kAction);
   sim_.reset(episode_.q0);
@@ -133,6 +157,11 @@ void ReachEnv::reset(const EpisodeSpec& episode) {
                            {episode_.target[0], episode_.target[1], episode_.target[2]},
                            clearance});
   }
+  const PathOfStep before_start(episode_, options_.obstacle, 0, perturbation_.offset(),
+                                perturbation_.offset());
+  perception_.reset(options_.perception, noise_rng(episode_, NoiseStream::kPerception),
+                    noise_rng(episode_, NoiseStream::kObstacleObservation), before_start,
+                    options_.observation_noise && options_.obstacle);
   observe();
 }
 
@@ -164,15 +193,12 @@ void ReachEnv::observe() {
   double q[ur5e::kNumJoints];
   sim_.joint_positions(q);
   const double q_std = options_.observation_noise ? spec::kJointObsNoise : 0.0;
-  const double c_std =
-      options_.observation_noise && options_.obstacle ? spec::kObstacleObsNoise : 0.0;
   for (int j = 0; j < ur5e::kNumJoints; ++j)
     inputs_.q[j] = static_cast<float>(q[j] + q_std * joint_obs_rng_.normal());
-  for (int a = 0; a < 3; ++a) {
-    inputs_.target[a] = static_cast<float>(episode_.target[a]);
-    inputs_.obstacle_centre[a] =
-        static_cast<float>(obstacle_[a] + c_std * obstacle_obs_rng_.normal());
-  }
+  for (int a = 0; a < 3; ++a) inputs_.target[a] = static_cast<float>(episode_.target[a]);
+  const double now = steps_ * spec::kControlDt;
+  if (is_every_step(perception_.config())) perception_.capture_now(now, obstacle_);
+  perception_.observe(now, inputs_.obstacle_centre, &inputs_.obstacle_age, &inputs_.obstacle_new);
   inputs_.obstacle_radius = static_cast<float>(episode_.obstacle_radius);
 }
 
@@ -296,6 +322,10 @@ StepResult ReachEnv::step_action(const double action[ur5e::kNumJoints]) {
       break;
     }
   }
+  if (!is_every_step(perception_.config())) {
+    const PathOfStep path(episode_, options_.obstacle, steps_, off0, off1);
+    perception_.capture(steps_ * spec::kControlDt, (steps_ + 1) * spec::kControlDt, path);
+  }
   ++steps_;
   if (outcome == Outcome::kRunning) outcome = check_goal_and_boundary(fk);
   if (outcome == Outcome::kRunning && steps_ >= spec::kMaxSteps) outcome = Outcome::kTimeout;
@@ -322,7 +352,7 @@ StepResult ReachEnv::step_action(const double action[ur5e::kNumJoints]) {
 void ReachEnv::save(BinaryWriter* w) const {
   w->put(episode_);
   w->put(perturbation_);
-  w->put(obstacle_obs_rng_);
+  perception_.save(w);
   w->put(joint_obs_rng_);
   w->put(action_rng_);
   w->put(inputs_);
@@ -338,7 +368,7 @@ void ReachEnv::save(BinaryWriter* w) const {
 void ReachEnv::load(BinaryReader* r) {
   r->get_into(&episode_);
   r->get_into(&perturbation_);
-  r->get_into(&obstacle_obs_rng_);
+  perception_.load(r);
   r->get_into(&joint_obs_rng_);
   r->get_into(&action_rng_);
   r->get_into(&inputs_);

@@ -6,8 +6,9 @@
 // substep's time + the perturbation offset interpolated linearly between its control-step
 // values) and the contact rules are checked on the true state: obstacle, self, floor (v2,
 // item 1); the first contact ends the episode with a ContactReport (v2, item 3). After the last
-// substep: success, boundary, timeout. The controller then sees the next noisy observation
-// (joint angles + N(0, 0.002), obstacle centre + N(0, 0.005)).
+// substep: success, boundary, timeout. The controller then sees the next noisy observation:
+// joint angles + N(0, 0.002), and the obstacle as the perception profile measures it (v2, item
+// 4; sim/perception.hpp): under `ideal`, the centre + N(0, 0.005) at every step, as version 1.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +17,7 @@
 
 #include "evade/runtime/kinematics.hpp"
 #include "evade/runtime/observation.hpp"
+#include "sim/perception.hpp"
 #include "sim/rng.hpp"
 #include "sim/sim_state.hpp"
 #include "sim/task_sampler.hpp"
@@ -86,6 +88,7 @@ struct EnvOptions {
   bool obstacle = true;  // false: the obstacle is parked far away (reachability checks)
   bool observation_noise = true;
   bool action_noise = true;
+  PerceptionSpec perception;  // how the obstacle is measured (v2, item 4); default ideal
   RewardWeights reward;
   bool record = false;  // keep a per-step trajectory (evade eval --record)
 };
@@ -111,6 +114,8 @@ class ReachEnv {
   void reset(const EpisodeSpec& episode);
   // What the controller sees this cycle (noisy inputs, float as on the robot).
   const RawInputs& inputs() const { return inputs_; }
+  // This episode's perception (the profile's ranges drawn).
+  const PerceptionConfig& perception() const { return perception_.config(); }
   // Steps with an action in [-1, 1]^6 (policy units).
   StepResult step_action(const double action[ur5e::kNumJoints]);
   // Steps with a joint velocity command [rad/s] (classical controllers): action = qdot / pi.
@@ -149,7 +154,8 @@ class ReachEnv {
   SimState sim_;
   EpisodeSpec episode_;
   Perturbation perturbation_;
-  Rng obstacle_obs_rng_{0}, joint_obs_rng_{0}, action_rng_{0};
+  Rng joint_obs_rng_{0}, action_rng_{0};
+  ObstaclePerception perception_;
   RawInputs inputs_ = {};
   double obstacle_[3] = {};
   double ee_[3] = {};

@@ -35,7 +35,7 @@ bool target_admissible(const double target[3], const double ee_start[3]) {
 
 // One attempt at a start state; false if no phase puts the obstacle clear of the robot (the target
 // can sit so close to the arm that the whole path is too near it).
-bool try_sample_episode(Dataset dataset, Rng& rng, EpisodeSpec* out) {
+bool try_sample_episode(Dataset dataset, Rng& rng, const SamplerRanges& ranges, EpisodeSpec* out) {
   EpisodeSpec& ep = *out;
   ep = EpisodeSpec();
   ep.dataset = dataset;
@@ -56,7 +56,7 @@ bool try_sample_episode(Dataset dataset, Rng& rng, EpisodeSpec* out) {
     draw_in_zone(rng, ep.target);
   } while (!target_admissible(ep.target, ep.ee_start));
 
-  ep.obstacle_radius = rng.uniform(spec::kObstacleRadiusMin, spec::kObstacleRadiusMax);
+  ep.obstacle_radius = rng.uniform(spec::kObstacleRadiusMin, ranges.radius_max);
 
   const std::vector<MotionType> types = dataset_motion_types(dataset);
   const MotionType type = types[rng.below(types.size())];
@@ -69,6 +69,9 @@ bool try_sample_episode(Dataset dataset, Rng& rng, EpisodeSpec* out) {
   } while (!make_local_frame(ep.target, ep.ee_start, ep.p3, &frame));
 
   ep.motion = sample_motion(type, frame, rng);
+  ep.motion.speed *= ranges.speed_scale;
+  ep.motion.accel *= ranges.speed_scale;
+  ep.motion.angular_speed *= ranges.speed_scale;
 
   // The noise seed comes before the phase loop: the initial perturbation offset is part of the
   // obstacle's true start position that has to clear the robot.
@@ -114,10 +117,10 @@ double robot_obstacle_clearance(const double q[ur5e::kNumJoints], const double c
   return obstacle_clearance(segments, Vec3<double>{centre[0], centre[1], centre[2]}, radius);
 }
 
-EpisodeSpec sample_episode(Dataset dataset, Rng& rng) {
+EpisodeSpec sample_episode(Dataset dataset, Rng& rng, const SamplerRanges& ranges) {
   EpisodeSpec ep;
   for (int attempt = 0; attempt < kMaxStartStateTries; ++attempt) {
-    if (try_sample_episode(dataset, rng, &ep)) return ep;
+    if (try_sample_episode(dataset, rng, ranges, &ep)) return ep;
   }
   throw std::runtime_error(std::string("sample_episode(") + dataset_name(dataset) +
                            "): no start state with the obstacle clear of the robot in " +

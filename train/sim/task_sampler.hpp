@@ -7,6 +7,7 @@
 
 #include <cstdint>
 
+#include "evade/runtime/benchmark_spec.hpp"
 #include "evade/runtime/ur5e.hpp"
 #include "sim/obstacle_motion.hpp"
 #include "sim/perturbation.hpp"
@@ -28,6 +29,7 @@ enum class NoiseStream : uint64_t {
   kJointObservation = 2,     // observed joint angles
   kAction = 3,               // executed action
   kFaults = 4,               // injected faults (evade eval --faults), never in the benchmark
+  kPerception = 5,           // perception profile: ranges, capture phase, dropped measurements
 };
 
 struct EpisodeSpec {
@@ -59,9 +61,22 @@ Perturbation episode_perturbation(const EpisodeSpec& episode);
 double robot_obstacle_clearance(const double q[ur5e::kNumJoints], const double centre[3],
                                 double radius);
 
+// Ranges beyond Table I (benchmark v2, item 5: the stress ranges, never trained on): obstacle
+// speed parameters (v, a, w) drawn as usual, then scaled; the radius drawn up to radius_max. The
+// draws are the same in number and order, so stressed episode k is episode k made harder.
+struct SamplerRanges {
+  double speed_scale = 1.0;
+  double radius_max = spec::kObstacleRadiusMax;  // [m]
+  bool is_benchmark() const { return speed_scale == 1.0 && radius_max == spec::kObstacleRadiusMax; }
+};
+// Benchmark v2, item 5.
+inline SamplerRanges stress_ranges() {
+  return {1.25, 0.10};
+}
+
 // Draws one episode of the dataset: start pose, target (redrawn until admissible), radius, motion
 // type, p3 (redrawn while degenerate), motion parameters, noise seed, then the phase and direction
 // (redrawn until the obstacle's true start position clears the robot by spec::kStartClearance).
-EpisodeSpec sample_episode(Dataset dataset, Rng& rng);
+EpisodeSpec sample_episode(Dataset dataset, Rng& rng, const SamplerRanges& ranges = {});
 
 }  // namespace evade

@@ -10,7 +10,9 @@
 
 namespace evade {
 
-constexpr int kRawInputFloats = 13;  // q[6], target[3], obstacle_centre[3], obstacle_radius
+// RawInputs as 32-bit words: q[6], target[3], obstacle_centre[3], obstacle_radius, obstacle_age
+// (floats), obstacle_new (uint32). The name is the generated golden header's contract.
+constexpr int kRawInputFloats = 15;
 static_assert(sizeof(RawInputs) == kRawInputFloats * sizeof(float), "RawInputs has padding");
 
 struct GoldenSet {

@@ -54,6 +54,9 @@ struct FirmwareState {
   CycleStats stats;            // compute time per cycle
   uint32_t source_count[kNumSupervisorSources];
   uint32_t reason_count[kNumSupervisorReasons];
+  // The previous cycle's obstacle stamp: a measurement is new when its stamp changes.
+  uint32_t obstacle_stamp_us;
+  bool has_obstacle_stamp;
 };
 
 // Start (or restart) the controller: zero command, empty histories, counters cleared.

@@ -4,8 +4,8 @@
 // Rules, checked in this order every cycle (the first that fires decides the source; every rule
 // that fires sets its flag):
 //   1. joint angles non-finite or outside the UR5e limits           -> stop
-//   2. stale inputs: joint or obstacle timestamp older than
-//      max_input_age_us, or from the future (watchdog)               -> stop
+//   2. stale inputs: joint timestamp older than max_input_age_us,
+//      obstacle older than max_obstacle_age_us, or from the future   -> stop
 //   3. target non-finite or outside the benchmark's boundary box     -> stop
 //   4. obstacle centre/radius non-finite or implausible              -> stop
 //   5. fewer than recovery_cycles good cycles since a stop by 1-4    -> stop
@@ -133,8 +133,11 @@ struct SupervisorConfig {
   float dt = 0.01f;      // [s] cycle period
   float max_speed = static_cast<float>(ur5e::kMaxJointSpeed);  // [rad/s]
   float max_accel = static_cast<float>(ur5e::kMaxJointAccel);  // [rad/s^2]
-  uint32_t max_input_age_us = 30000;                           // watchdog: 3 cycles
-  float joint_margin = 0.0f;                                   // [rad] inside the UR5e limits
+  uint32_t max_input_age_us = 30000;                           // joints' watchdog: 3 cycles
+  // The obstacle measurement's watchdog: its perception latency plus a few measurement periods
+  // (evade eval derives it from --perception; 30 ms fits ideal perception's 100 Hz, no delay).
+  uint32_t max_obstacle_age_us = 30000;
+  float joint_margin = 0.0f;              // [rad] inside the UR5e limits
   float max_obstacle_coordinate = 50.0f;  // [m] |centre_i| beyond this is implausible
   float max_obstacle_radius = 1.0f;       // [m] radius in [0, this]
   float policy_speed_tolerance = 1e-4f;   // relative slack on |policy qdot| <= max_speed
@@ -218,7 +221,7 @@ inline SupervisorOutput supervisor_step(const SupervisorConfig& cfg, SupervisorS
   }
   if (supervisor_detail::stale(in.now_us, in.joint_stamp_us, cfg.max_input_age_us))
     out.flags |= kSupJointStale;
-  if (supervisor_detail::stale(in.now_us, in.obstacle_stamp_us, cfg.max_input_age_us))
+  if (supervisor_detail::stale(in.now_us, in.obstacle_stamp_us, cfg.max_obstacle_age_us))
     out.flags |= kSupObstacleStale;
   for (int a = 0; a < 3; ++a) {
     if (!finite(raw.target[a])) {
