@@ -35,6 +35,11 @@ foreach(variant "strict;16" "fma;16")
   list(APPEND m7_policy_sources ${dir}/${name}.cpp ${dir}/${name}.hpp ${dir}/${name}_golden.hpp)
 endforeach()
 add_custom_target(evade_m7_policy_sources DEPENDS ${m7_policy_sources})
+# The M7 firmware images link the shipped model generated with panels of 16 (strict, so the same
+# bits as the host's evade_shipped_policy and its recorded SIL episode): 16 accumulators stay in
+# FPv5's 32 single-precision registers, 32 spill (docs/firmware.md).
+set(EVADE_M7_FIRMWARE_POLICY_NAME evade_m7_policy_strict16)
+get_target_property(EVADE_M7_FIRMWARE_POLICY_DIR ${EVADE_M7_FIRMWARE_POLICY_NAME} EVADE_POLICY_DIR)
 string(REPLACE ";" "," EVADE_M7_POLICY_VARIANTS_ARG "${EVADE_M7_POLICY_VARIANTS}")
 ExternalProject_Add(firmware_m7
   SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/m7
@@ -42,8 +47,8 @@ ExternalProject_Add(firmware_m7
   CMAKE_ARGS -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/cmake/arm-none-eabi-cortex-m7.cmake
              -DCMAKE_BUILD_TYPE=Release
              -DEVADE_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-             -DEVADE_POLICY_DIR=${EVADE_FIRMWARE_POLICY_DIR}
-             -DEVADE_POLICY_NAME=${EVADE_FIRMWARE_POLICY_NAME}
+             -DEVADE_POLICY_DIR=${EVADE_M7_FIRMWARE_POLICY_DIR}
+             -DEVADE_POLICY_NAME=${EVADE_M7_FIRMWARE_POLICY_NAME}
              -DEVADE_RECORDING_DIR=${EVADE_FIRMWARE_RECORDING_DIR}
              -DEVADE_M7_POLICY_VARIANTS=${EVADE_M7_POLICY_VARIANTS_ARG}
   BUILD_ALWAYS ON  # its sources are this tree's: let its own build decide what is out of date
