@@ -70,15 +70,19 @@ inline bool find_policy_arithmetic(const char* name, PolicyArithmetic* out) noex
 // may stand in for it).
 struct PolicyStrictStep {
   static constexpr bool kInstruction = false;
-  static float apply(float acc, float w, float x) noexcept { return acc + w * x; }
+  EVADE_ALWAYS_INLINE static float apply(float acc, float w, float x) noexcept {
+    return acc + w * x;
+  }
 };
 struct PolicyFmaStep {  // the instruction where the target has one, else software
   static constexpr bool kInstruction = EVADE_FMA_HARDWARE != 0;
-  static float apply(float acc, float w, float x) noexcept { return policy_fmaf(w, x, acc); }
+  EVADE_ALWAYS_INLINE static float apply(float acc, float w, float x) noexcept {
+    return policy_fmaf(w, x, acc);
+  }
 };
 struct PolicyFmaSoftwareStep {
   static constexpr bool kInstruction = false;
-  static float apply(float acc, float w, float x) noexcept {
+  EVADE_ALWAYS_INLINE static float apply(float acc, float w, float x) noexcept {
     return policy_fmaf_software(w, x, acc);
   }
 };
@@ -87,7 +91,9 @@ struct PolicyFmaSoftwareStep {
 // (anywhere else it would be a call to the C library's fmaf, which glibc rounds correctly too).
 struct PolicyFmaX86Step {
   static constexpr bool kInstruction = false;
-  static float apply(float acc, float w, float x) noexcept { return __builtin_fmaf(w, x, acc); }
+  EVADE_ALWAYS_INLINE static float apply(float acc, float w, float x) noexcept {
+    return __builtin_fmaf(w, x, acc);
+  }
 };
 #endif
 
