@@ -37,6 +37,7 @@ if(EVADE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 add_subdirectory(firmware)  # after train and tests: it adds the SIL controller to evade_train
+add_subdirectory(python)    # the Python package evade (docs/python.md); after firmware: links evade_train
 add_subdirectory(firmware/rtde)  # RTDE for UR e-Series: protocol, client, server (docs/ur_rtde.md)
 if(EVADE_BUILD_TRAIN)  # evade-ur (firmware on a host, over RTDE) and evade-ursim (MuJoCo robot)
   add_subdirectory(firmware/ur)
