@@ -12,6 +12,7 @@ Scenarios (each exits 0 when its checks hold, 1 naming the failed check):
   ctrl-c         SIGINT to evade-ur: controlled stop (the program's stopj), exit 0
   bad-udp        a malformed perception packet: evade-ur stops the robot naming the field, exit 3
   stale-udp      the perception stream stops: evade-ur stops naming the stale stream, exit 3
+  protective-stop  the simulated safety system stops the robot: evade-ur ends naming it, exit 3
   in-use         a second evade-ur against the same robot: refused with IN_USE, exit 2
   refusals       unreachable robot, a model that is not the firmware's: exit 2 with the reason
 """
@@ -69,7 +70,7 @@ class Loopback:
         return [os.path.join(self.args.bin, "evade-ur"), "run", "--robot", "127.0.0.1",
                 "--rtde-port", str(self.rtde_port), "--script-port", str(self.script_port),
                 "--model", os.path.join(src, model), "--apf", os.path.join(src, APF),
-                "--program", os.path.join(src, "firmware/ur/evade_control.script"),
+                "--program", self.args.program or os.path.join(src, "firmware/ur/evade_control.script"),
                 "--target", "sim", "--obstacle", f"udp:{self.udp}"] + list(extra)
 
     def start_ur(self, extra=()):
@@ -139,7 +140,7 @@ def lockstep(args, tmp):
 def freerun(args, tmp):
     # More episodes than fit: the run ends at --max-time, not when the episodes run out.
     lb = Loopback(args, tmp, ["--max-wall", str(args.seconds + 5), "--exit-on-disconnect"], 100000)
-    lb.start_ur(["--max-time", str(args.seconds)])
+    lb.start_ur(["--max-time", str(args.seconds)] + args.ur_args.split())
     res = lb.finish(timeout=args.seconds + 30)
     # The figures first, whatever the outcome (the long run is a documented measurement).
     st = json.load(open(lb.stats)) if os.path.exists(lb.stats) else None
@@ -255,6 +256,16 @@ def stale_udp(args, tmp):
     check("stale obstacle stream" in res["ur"][1], f"says why: {res['ur'][1].strip().splitlines()[-1]}")
 
 
+def protective_stop(args, tmp):
+    lb = Loopback(args, tmp, ["--exit-on-disconnect", "--protective-stop-after", "1.0"], 50)
+    lb.start_ur()
+    res = lb.finish(timeout=20)
+    check(res["ur"][0] == 3, f"evade-ur exit 3 (got {res['ur'][0]})")
+    check("safety_mode 3" in res["ur"][1], f"says why: {res['ur'][1].strip().splitlines()[-1]}")
+    stops = json.load(open(lb.sim_json))["ursim"]["program_stops"]
+    check(stops and stops[0]["reason"] == "protective stop", f"the robot's own stop ({stops})")
+
+
 def in_use(args, tmp):
     lb = Loopback(args, tmp, ["--exit-on-disconnect"], 50)
     lb.start_ur()
@@ -294,12 +305,14 @@ def main():
     ap.add_argument("--dataset", default="2d")
     ap.add_argument("--seed", type=int, default=1000000000)
     ap.add_argument("--verbose", action="store_true", help="evade-ursim's messages on stderr")
+    ap.add_argument("--program", help="another URScript program (e.g. a slower watchdog)")
+    ap.add_argument("--ur-args", default="", help="more evade-ur options, space-separated")
     ap.add_argument("--rt", action="store_true",
                     help="run both processes under SCHED_FIFO (chrt -f 40; needs root)")
     args = ap.parse_args()
     scenarios = {"lockstep": lockstep, "freerun": freerun, "kill-server": kill_server,
                  "kill-client": kill_client, "ctrl-c": ctrl_c, "bad-udp": bad_udp,
-                 "stale-udp": stale_udp, "in-use": in_use, "refusals": refusals}
+                 "stale-udp": stale_udp, "protective-stop": protective_stop, "in-use": in_use, "refusals": refusals}
     with tempfile.TemporaryDirectory(dir=os.environ.get("TEST_TMPDIR")) as tmp:
         scenarios[args.scenario](args, tmp)
 

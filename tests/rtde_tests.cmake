@@ -34,8 +34,8 @@ if(EVADE_BUILD_TRAIN)
   # evade-ur + evade-ursim on loopback (tests/rtde_loopback.py: what each scenario checks).
   # The 200-episode lockstep run and the 10-minute free-running run are documented commands
   # (docs/ur_rtde.md), not tests.
-  foreach(scenario lockstep freerun kill-server kill-client ctrl-c bad-udp stale-udp in-use
-                   refusals)
+  foreach(scenario lockstep freerun kill-server kill-client ctrl-c bad-udp stale-udp
+                   protective-stop in-use refusals)
     add_test(NAME rtde_loopback_${scenario}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/rtde_loopback.py
               --bin ${CMAKE_BINARY_DIR}/bin --source ${PROJECT_SOURCE_DIR} ${scenario}

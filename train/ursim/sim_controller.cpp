@@ -99,12 +99,18 @@ void SimController::load_program(const std::string& text, double wall) {
         std::to_string(spec::kMaxJointAccel) + " rad/s^2)");
     return;
   }
+  if (protective_stop_) {  // a real controller needs the pendant to clear it first
+    ++refused_programs_;
+    say("refused program: the robot is in a protective stop");
+    return;
+  }
   if (running_) stop_program("replaced", wall);
   contract_ = c;
   running_ = true;
   watchdog_updates_ = server_.input_updates(v_in_int_[24]);
   consumed_updates_ = watchdog_updates_;
   last_input_wall_ = wall;
+  program_start_wall_ = wall;
   say("program running (watchdog " + std::to_string(c.watchdog_hz) + " Hz)");
 }
 
@@ -135,6 +141,11 @@ void SimController::serve(double wall) {
     }
   }
   if (!running_) return;
+  if (o_.protective_stop_after_s > 0 && wall - program_start_wall_ > o_.protective_stop_after_s) {
+    protective_stop_ = true;
+    stop_program("protective stop", wall);
+    return;
+  }
   const uint64_t updates = server_.input_updates(v_in_int_[24]);
   if (updates != watchdog_updates_) {
     watchdog_updates_ = updates;
@@ -219,7 +230,7 @@ void SimController::publish_state() {
     server_.output(v_target_qd_).real[j] = env_.sim().command()[j];
   }
   server_.output(v_robot_mode_).integer[0] = ur::kRobotModeRunning;
-  server_.output(v_safety_mode_).integer[0] = ur::kSafetyModeNormal;
+  server_.output(v_safety_mode_).integer[0] = protective_stop_ ? 3 : ur::kSafetyModeNormal;
   server_.output(v_runtime_).integer[0] = running_ ? ur::kRuntimePlaying : 1;
   server_.output(v_speed_scaling_).real[0] = 1.0;
   const bool done = next_episode_ >= o_.episodes && !active_;

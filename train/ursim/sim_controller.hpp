@@ -42,6 +42,9 @@ struct SimOptions {
   uint16_t perception_port = 30010;
   double max_wall_s = 0;            // 0: no limit
   bool exit_on_disconnect = false;  // end when the last RTDE client has gone (tests)
+  // > 0: a protective stop this many seconds (wall) after the program started (tests): the
+  // safety system halts the program and reports safety_mode 3 from then on.
+  double protective_stop_after_s = 0;
   bool quiet = false;
 };
 
@@ -103,6 +106,8 @@ class SimController {
   ur::ScriptContract contract_;
   uint64_t watchdog_updates_ = 0;
   double last_input_wall_ = 0;
+  double program_start_wall_ = 0;
+  bool protective_stop_ = false;
   int refused_programs_ = 0;
   // Episodes.
   bool active_ = false;

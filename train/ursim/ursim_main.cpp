@@ -111,6 +111,8 @@ int main(int argc, char** argv) {
   app.add_option("--json", json_path, "Write the episodes' outcomes (evade eval --json layout)");
   app.add_option("--controller-label", controller, "The \"controller\" field of the JSON");
   app.add_option("--max-wall", o.max_wall_s, "Stop after this many seconds of wall time");
+  app.add_option("--protective-stop-after", o.protective_stop_after_s,
+                 "Simulate a protective stop this long after the program starts [s] (tests)");
   app.add_flag("--exit-on-disconnect", o.exit_on_disconnect,
                "End when the last RTDE client has disconnected (tests)");
   app.add_flag("--quiet", o.quiet, "Only errors on stderr");

@@ -78,6 +78,10 @@ int main(int argc, char** argv) {
   run->add_option(
       "--obstacle-timeout", o.obstacle_timeout_s,
       "Controlled stop when the newest obstacle measurement is older [s] (default 0.2)");
+  double state_timeout = 0.1;
+  run->add_option("--state-timeout", state_timeout,
+                  "The connection counts as lost after this long without a state package [s] "
+                  "(default 0.1, the program's watchdog period)");
   run->add_option("--program", o.script_path, "URScript program to upload");
   run->add_option("--log", o.log_path, "Per-cycle CSV log");
   run->add_option("--stats-json", o.stats_json, "Cycle-time statistics as JSON");
@@ -94,6 +98,8 @@ int main(int argc, char** argv) {
   if (!(connect_timeout > 0 && connect_timeout <= 60)) usage_error("--connect-timeout: (0, 60] s");
   if (!(o.obstacle_timeout_s > 0 && o.obstacle_timeout_s <= 10))
     usage_error("--obstacle-timeout: (0, 10] s");
+  if (!(state_timeout >= 0.01 && state_timeout <= 10)) usage_error("--state-timeout: [0.01, 10] s");
+  o.state_timeout_ms = static_cast<int>(state_timeout * 1000 + 0.5);
   if (latency != "on" && latency != "off")
     usage_error("--perception-latency-comp: '" + latency + "', expected on or off");
   o.latency_comp = latency == "on";

@@ -65,9 +65,8 @@ constexpr const char* kInputs =
     "input_int_register_24,input_int_register_25,input_int_register_26";
 enum In { kQd0 = 0, kWatchdog = 6, kMode = 7, kStepEcho = 8 };
 
-constexpr double kCyclePeriod = 0.01;   // [s] 100 Hz firmware cycle
-constexpr uint32_t kDeadlineUs = 2000;  // command sent within one controller cycle (500 Hz)
-constexpr int kStateTimeoutMs = 100;    // no state package for this long: connection lost
+constexpr double kCyclePeriod = 0.01;     // [s] 100 Hz firmware cycle
+constexpr uint32_t kDeadlineUs = 2000;    // command sent within one controller cycle (500 Hz)
 
 // Cycle timing over the run (fixed-size: no allocation per cycle).
 struct CycleTiming {
@@ -203,7 +202,7 @@ class Run {
       const double waited = (clock_ns(CLOCK_MONOTONIC) - t0) * 1e-9;
       int n = 0;
       rtde::RtdeError err;
-      const auto s = client_.receive_state(kStateTimeoutMs, &state_values_, &n, &err);
+      const auto s = client_.receive_state(o_.state_timeout_ms, &state_values_, &n, &err);
       if (s != rtde::RtdeClient::Status::kOk) {
         reason_ = std::string("no state from the controller while starting: ") +
                   (s == rtde::RtdeClient::Status::kTimeout ? "timeout" : err.message);
@@ -258,14 +257,14 @@ class Run {
       // comes until it is answered).
       int packages = 1;
       rtde::RtdeError err;
-      const auto s = first
-                         ? rtde::RtdeClient::Status::kOk
-                         : client_.receive_state(kStateTimeoutMs, &state_values_, &packages, &err);
+      const auto s =
+          first ? rtde::RtdeClient::Status::kOk
+                : client_.receive_state(o_.state_timeout_ms, &state_values_, &packages, &err);
       first = false;
       const uint32_t arrival = mono_us();
       if (s == rtde::RtdeClient::Status::kTimeout) {
         reason_ =
-            "lost connection: no state package for " + std::to_string(kStateTimeoutMs) + " ms";
+            "lost connection: no state package for " + std::to_string(o_.state_timeout_ms) + " ms";
         return 3;
       }
       if (s != rtde::RtdeClient::Status::kOk) {
@@ -442,7 +441,7 @@ class Run {
       if (!send_mode(kModeStop, zero)) return;
       int n = 0;
       rtde::RtdeError err;
-      if (client_.receive_state(kStateTimeoutMs, &state_values_, &n, &err) !=
+      if (client_.receive_state(o_.state_timeout_ms, &state_values_, &n, &err) !=
           rtde::RtdeClient::Status::kOk)
         return;
       double speed = 0;

@@ -28,6 +28,7 @@ struct UrRunOptions {
   std::string obstacle_address = "0.0.0.0";
   uint16_t obstacle_port = 0;
   double obstacle_timeout_s = 0.2;  // newest measurement older than this: controlled stop
+  int state_timeout_ms = 100;       // no state package for this long: the connection is lost
   double first_obstacle_timeout_s = 2.0;
   bool latency_comp = false;  // extrapolate the obstacle over its age (ur_run.cpp)
   std::string log_path;       // per-cycle CSV ("" : none)
