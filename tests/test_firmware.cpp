@@ -193,6 +193,29 @@ std::vector<BadInput> bad_inputs() {
   return cases;
 }
 
+// A camera's measurement is late by design (issue 15): within max_obstacle_age_us it is fresh
+// (the policy runs on it, held for several cycles), past the limit or from the future it is stale.
+TEST(Firmware, ObstacleWatchdogOfASlowCamera) {
+  Rig rig;
+  rig.config.supervisor.max_obstacle_age_us = 140000;  // 40 ms latency + 3 periods at 30 Hz
+  firmware_reset(rig.config, rig.state.get());
+  uint32_t captured = rig.now - 40000;
+  for (int k = 0; k < 30; ++k) {
+    if (k % 3 == 0) captured = rig.now + 10000 - 40000;  // a new frame every third cycle
+    const CycleOutput& out = rig.cycle([&](CycleInputs* in) { in->obstacle.stamp_us = captured; });
+    if (k >= 5) {
+      EXPECT_EQ(out.source, SupervisorSource::kPolicy) << k;
+    }
+    EXPECT_FALSE(out.flags & kSupObstacleStale) << k;
+  }
+  const CycleOutput& old = rig.cycle([](CycleInputs* in) { in->obstacle.stamp_us -= 140001; });
+  EXPECT_EQ(old.reason, SupervisorReason::kInputStale);
+  EXPECT_TRUE(old.flags & kSupObstacleStale);
+  const CycleOutput& future = rig.cycle([](CycleInputs* in) { in->obstacle.stamp_us += 1; });
+  EXPECT_EQ(future.reason, SupervisorReason::kInputStale);
+  EXPECT_TRUE(future.flags & kSupObstacleStale);
+}
+
 TEST(Firmware, NominalCycleRunsThePolicyAndWritesItsCommand) {
   Rig rig;
   for (int k = 0; k < 30; ++k) {
