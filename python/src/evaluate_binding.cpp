@@ -48,6 +48,7 @@ void bind_evaluate(py::module_& m) {
         k.observation_noise = k.action_noise = noise;
         k.perception = perception;
         const EvalOptions o = eval_options(dataset, seeds, episodes, seed_base, threads, k, faults);
+        check_faults_supported(spec, o.faults);  // as evade eval
         return run(make_eval_controller(spec, o.env.perception), spec, o);
       },
       py::arg("spec"), py::arg("dataset"), py::arg("seeds"), py::arg("episodes"),

@@ -100,6 +100,10 @@ def test_bad_arguments():
         evade.evaluate("policy:/nonexistent.safetensors", seeds=1, episodes=1)
     with pytest.raises(TypeError, match="controller: expected a spec string"):
         evade.evaluate(42, seeds=1, episodes=1)
+    # As evade eval: faults cannot enter the firmware between its policy and its supervisor.
+    with pytest.raises(ValueError, match="not supported for firmware: controllers"):
+        evade.evaluate("firmware:" + str(SHIPPED_POLICY) + "," + str(SOURCE_DIR / "models" /
+                       "apf_combined.json"), faults="policy-nan", seeds=1, episodes=1)
 
 
 def test_evaluate_shipped_policy_example():

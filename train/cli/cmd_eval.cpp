@@ -131,10 +131,11 @@ void register_eval(CLI::App& app) {
       } catch (const std::invalid_argument& e) {
         throw CliError(std::string("--faults: ") + e.what());
       }
-      if (a.controller.rfind("firmware:", 0) == 0)
-        throw CliError(
-            "--faults: not supported for firmware: controllers (the fault would have to enter "
-            "the firmware between its policy and its supervisor); use policy+apf: instead");
+      try {
+        check_faults_supported(a.controller, o.faults);
+      } catch (const std::invalid_argument& e) {
+        throw CliError(std::string("--faults: ") + e.what());
+      }
     }
     EvalController controller;
     try {

@@ -2,6 +2,18 @@
 
 namespace evade {
 
+nlohmann::json episode_json(const EpisodeResult& e) {
+  nlohmann::json ep = {{"seed", e.seed},
+                       {"index", e.index},
+                       {"outcome", outcome_name(e.outcome)},
+                       {"type", motion_type_name(e.type)},
+                       {"steps", e.steps},
+                       {"min_clearance", e.min_clearance},
+                       {"return", e.episode_return}};
+  if (e.has_contact) ep["contact"] = contact_report_json(e.contact);
+  return ep;
+}
+
 nlohmann::json contact_report_json(const ContactReport& c) {
   nlohmann::json j = {{"kind", contact_kind_name(c.kind)},
                       {"geometry", ur5e::kCapsules[c.capsule].name},
@@ -59,17 +71,7 @@ nlohmann::json report_json(const EvalReport& r, const std::string& controller) {
                           {"failure", s.failure},
                           {"episode_length", s.episode_length}});
   j["episodes"] = nlohmann::json::array();
-  for (const EpisodeResult& e : r.episodes) {
-    nlohmann::json ep = {{"seed", e.seed},
-                         {"index", e.index},
-                         {"outcome", outcome_name(e.outcome)},
-                         {"type", motion_type_name(e.type)},
-                         {"steps", e.steps},
-                         {"min_clearance", e.min_clearance},
-                         {"return", e.episode_return}};
-    if (e.has_contact) ep["contact"] = contact_report_json(e.contact);
-    j["episodes"].push_back(ep);
-  }
+  for (const EpisodeResult& e : r.episodes) j["episodes"].push_back(episode_json(e));
   j["nonfinite_commands"] = r.nonfinite_commands;
   j["wall_time_s"] = r.wall_time_s;
   j["steps_per_s_time"] = r.env_steps_per_s;
@@ -92,6 +94,13 @@ nlohmann::json faults_json(const EvalReport& r) {
 }
 
 }  // namespace
+
+void check_faults_supported(const std::string& spec, const std::vector<FaultSpec>& faults) {
+  if (!faults.empty() && spec.rfind("firmware:", 0) == 0)
+    throw std::invalid_argument(
+        "not supported for firmware: controllers (the fault would have to enter the firmware "
+        "between its policy and its supervisor); use policy+apf: instead");
+}
 
 EvalController make_eval_controller(const std::string& given, const PerceptionSpec& perception) {
   std::string spec = given;

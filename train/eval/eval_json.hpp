@@ -24,8 +24,15 @@ struct EvalController {
 // ideal, a supervised controller (policy+apf:, supervised:, firmware:) without its own
 // obstacle_age= gets the profile's obstacle_watchdog(), so that the profile's normal delay is
 // not a stale input.
+// Refuses fault injection where it cannot act: a firmware: controller (the fault would have to
+// enter the firmware between its policy and its supervisor). Throws std::invalid_argument.
+void check_faults_supported(const std::string& spec, const std::vector<FaultSpec>& faults);
+
 EvalController make_eval_controller(const std::string& spec,
                                     const PerceptionSpec& perception = PerceptionSpec());
+
+// One episode of the report's "episodes" (evade-ursim writes its outcome log with it too).
+nlohmann::json episode_json(const EpisodeResult& episode);
 
 // Benchmark v2's contact report of one collision (the "contact" of an episode in the report).
 nlohmann::json contact_report_json(const ContactReport& contact);

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/output_file.hpp"
+#include "eval/eval_json.hpp"
 #include "ursim/sim_controller.hpp"
 
 namespace {
@@ -48,26 +49,7 @@ nlohmann::json outcome_json(const evade::ursim::SimController& sim,
                   {"failure", ms(100 * failure / n)},
                   {"episode_length", ms(length / n)}};
   j["episodes"] = nlohmann::json::array();
-  for (const EpisodeResult& e : eps) {
-    nlohmann::json ep = {{"seed", e.seed},
-                         {"index", e.index},
-                         {"outcome", outcome_name(e.outcome)},
-                         {"type", motion_type_name(e.type)},
-                         {"steps", e.steps},
-                         {"min_clearance", e.min_clearance},
-                         {"return", e.episode_return}};
-    if (e.has_contact)
-      ep["contact"] = {{"kind", contact_kind_name(e.contact.kind)},
-                       {"geometry", ur5e::kCapsules[e.contact.capsule].name},
-                       {"time", e.contact.time},
-                       {"step", e.contact.step},
-                       {"substep", e.contact.substep},
-                       {"depth", e.contact.depth},
-                       {"robot_speed", e.contact.robot_speed},
-                       {"relative_speed", e.contact.relative_speed},
-                       {"moving", e.contact.moving}};
-    j["episodes"].push_back(ep);
-  }
+  for (const EpisodeResult& e : eps) j["episodes"].push_back(episode_json(e));  // as evade eval
   j["wall_time_s"] = sim.wall_time_s();
   nlohmann::json stops = nlohmann::json::array();
   for (const evade::ursim::ProgramStop& s : sim.stops())
