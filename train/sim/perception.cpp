@@ -41,16 +41,18 @@ double parse_number(const std::string& text, const std::string& key, const std::
   return v;
 }
 
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 void check_range(const std::string& text, const std::string& key, double v) {
   bool ok = true;
   if (key == "rate") ok = v > 0.0 && v <= 100.0;
   if (key == "latency" || key == "noise") ok = v >= 0.0;
   if (key == "dropout") ok = v >= 0.0 && v < 1.0;
-  if (!ok) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%g", v);
-    fail(text, key + " = " + buf + " is out of range");
-  }
+  if (!ok) fail(text, key + " = " + number(v) + " is out of range");
 }
 
 double* field(PerceptionConfig* c, const std::string& key) {
@@ -59,12 +61,6 @@ double* field(PerceptionConfig* c, const std::string& key) {
   if (key == "noise") return &c->noise_m;
   if (key == "dropout") return &c->dropout;
   return nullptr;
-}
-
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
 }
 
 }  // namespace

@@ -94,15 +94,16 @@ inline void obs_update_velocity(ObsState* s, const float centre[3], float veloci
   }
 }
 
-// rich_stamped: pushes the centre if it is a new measurement (or the history is empty) and
-// returns the least-squares slope over the entries' capture times (zero for a single entry) and
-// the newest centre extrapolated to now by its age. An age that is negative or not finite reads
+// rich_stamped: pushes the centre if the measurement arrived this cycle (or the history is empty),
+// and returns the least-squares slope over the entries' capture times (zero for a single entry)
+// and the newest centre extrapolated to now by its age. An age that is negative or not finite reads
 // as 0 (no extrapolation; the supervisor judges stamps, not this estimator).
 inline void obs_update_velocity_stamped(ObsState* s, const RawInputs& in, float velocity[3],
                                         float centre_now[3]) {
   const float age = in.obstacle_age >= 0.0f && in.obstacle_age < 1e30f ? in.obstacle_age : 0.0f;
   if (in.obstacle_new != 0u || s->history_len == 0) {
-    // The previous newest is one cycle older now; the new entry was captured gap later.
+    // The previous newest is one cycle older now; this arrival was captured gap later. No heap,
+    // no libm: a fixed ring in the caller's ObsState.
     const float gap = s->history_len == 0 ? 0.0f : (s->newest_age + kObsDt) - age;
     for (int i = 0; i < kVelocityWindow; ++i) s->capture_gap[i] = s->capture_gap[i] + gap;
     s->history_head = (s->history_head + 1) % kVelocityWindow;
