@@ -22,18 +22,34 @@ evade_add_policy(TARGET codegen_test_rich_fma MODEL ${EVADE_TEST_RICH_MODEL} ARI
                  PANEL_WIDTH 16)
 evade_warnings(codegen_test_rich_fma)
 
+# The same model quantized (int8 weights, per-output scales: evade-model quantize), generated in
+# fma with panels of 16: int8 tables, partial panels, the fma kernels over dequantized weights.
+set(EVADE_TEST_RICH_INT8_MODEL ${CMAKE_CURRENT_BINARY_DIR}/codegen_test_rich_int8.safetensors)
+add_custom_command(
+  OUTPUT ${EVADE_TEST_RICH_INT8_MODEL}
+  COMMAND evade-model quantize ${EVADE_TEST_RICH_MODEL} ${EVADE_TEST_RICH_INT8_MODEL}
+  DEPENDS evade-model ${EVADE_TEST_RICH_MODEL}
+  COMMENT "evade-model: test model codegen_test_rich_int8.safetensors"
+  VERBATIM)
+evade_add_policy(TARGET codegen_test_rich_int8 MODEL ${EVADE_TEST_RICH_INT8_MODEL} ARITHMETIC fma
+                 PANEL_WIDTH 16)
+evade_warnings(codegen_test_rich_int8)
+
 evade_add_test(test_codegen
   SOURCES test_codegen.cpp test_codegen_cli.cpp test_generated_policy.cpp test_codegen_filter.cpp
-          test_codegen_fma.cpp
+          test_codegen_fma.cpp test_codegen_int8.cpp
   LIBS evade::codegen evade_shipped_policy evade_shipped_policy_filtered codegen_test_rich
-       evade_shipped_policy_fma codegen_test_rich_fma)
-target_compile_definitions(test_codegen PRIVATE EVADE_TEST_RICH_MODEL="${EVADE_TEST_RICH_MODEL}")
+       evade_shipped_policy_fma codegen_test_rich_fma evade_shipped_policy_int8
+       codegen_test_rich_int8)
+target_compile_definitions(test_codegen PRIVATE EVADE_TEST_RICH_MODEL="${EVADE_TEST_RICH_MODEL}"
+                                               EVADE_TEST_RICH_INT8_MODEL="${EVADE_TEST_RICH_INT8_MODEL}")
 add_dependencies(test_codegen evade-codegen)
 
 if(EVADE_BUILD_TRAIN)
   evade_add_test(test_policy_train
     SOURCES test_policy_vs_eigen.cpp test_policy_controller.cpp
-    LIBS evade::train evade_shipped_policy evade_shipped_policy_filtered codegen_test_rich)
+    LIBS evade::train evade_shipped_policy evade_shipped_policy_filtered evade_shipped_policy_fma
+         codegen_test_rich)
   target_compile_definitions(test_policy_train PRIVATE EVADE_TEST_RICH_MODEL="${EVADE_TEST_RICH_MODEL}")
   add_dependencies(test_policy_train evade)
 endif()
@@ -46,7 +62,8 @@ add_test(NAME codegen_bitexact_matrix
           $<TARGET_PROPERTY:codegen_test_rich,EVADE_POLICY_DIR>:codegen_test_rich
           $<TARGET_PROPERTY:evade_shipped_policy_filtered,EVADE_POLICY_DIR>:evade_shipped_policy_filtered
           $<TARGET_PROPERTY:codegen_test_rich_fma,EVADE_POLICY_DIR>:codegen_test_rich_fma
-          $<TARGET_PROPERTY:evade_shipped_policy_fma,EVADE_POLICY_DIR>:evade_shipped_policy_fma:reduced)
+          $<TARGET_PROPERTY:evade_shipped_policy_fma,EVADE_POLICY_DIR>:evade_shipped_policy_fma:reduced
+          $<TARGET_PROPERTY:codegen_test_rich_int8,EVADE_POLICY_DIR>:codegen_test_rich_int8:reduced)
 # A missing cross compiler or qemu shows as SKIPPED (exit 77); with CI=true it fails instead.
 set_tests_properties(codegen_bitexact_matrix PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE 77)
 

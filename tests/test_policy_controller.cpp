@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -15,23 +16,31 @@
 #include "evade/runtime/kinematics.hpp"
 #include "evade_shipped_policy.hpp"
 #include "evade_shipped_policy_filtered.hpp"
+#include "evade_shipped_policy_fma.hpp"
 
 namespace {
 
 const std::string kShipped = EVADE_SOURCE_DIR "/models/policy.safetensors";
+const std::string kPaperLayoutModel =
+    EVADE_SOURCE_DIR "/models/checkpoints/paper_clip_d2/policy_best_validation.safetensors";
 
-TEST(PolicyController, MatchesTheGeneratedControllerStep) {
-  const evade::ControllerFactory factory = evade::make_controller_factory("policy:" + kShipped);
+// Steps the controller of `spec` and a generated controller_step (step, on a state from
+// new_state) on the same random raw inputs; returns how many of the 600 cycles differ in any bit.
+template <class State>
+int cycles_differing_from_generated(const std::string& spec, void (*reset)(State*),
+                                    void (*step)(const evade::RawInputs&, State*, float*)) {
+  const evade::ControllerFactory factory = evade::make_controller_factory(spec);
   std::unique_ptr<evade::Controller> controller = factory();
   auto* policy = dynamic_cast<evade::PolicyController*>(controller.get());
-  ASSERT_NE(policy, nullptr);
-  auto* state = new evade_shipped_policy::State;
+  EXPECT_NE(policy, nullptr);
+  if (policy == nullptr) return -1;
+  auto state = std::make_unique<State>();
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   int differing = 0;
   for (int episode = 0; episode < 3; ++episode) {
     controller->reset();
-    evade_shipped_policy::reset(state);
+    reset(state.get());
     evade::RawInputs in{};
     for (float& q : in.q) q = 1.5f * u(rng);
     for (int a = 0; a < 3; ++a) {
@@ -44,13 +53,36 @@ TEST(PolicyController, MatchesTheGeneratedControllerStep) {
       double qdot[6];
       float expected[6];
       controller->step(in, qdot);
-      evade_shipped_policy::controller_step(in, state, expected);
-      if (std::memcmp(policy->last_qdot(), expected, sizeof expected) != 0) ++differing;
-      for (int j = 0; j < 6; ++j) EXPECT_EQ(qdot[j], static_cast<double>(expected[j]));
+      step(in, state.get(), expected);
+      bool same = std::memcmp(policy->last_qdot(), expected, sizeof expected) == 0;
+      for (int j = 0; j < 6; ++j) same = same && qdot[j] == static_cast<double>(expected[j]);
+      if (!same) ++differing;
     }
   }
-  delete state;
-  EXPECT_EQ(differing, 0);
+  return differing;
+}
+
+TEST(PolicyController, MatchesTheGeneratedControllerStep) {
+  EXPECT_EQ(cycles_differing_from_generated("policy:" + kShipped, evade_shipped_policy::reset,
+                                            evade_shipped_policy::controller_step),
+            0);
+  EXPECT_EQ(cycles_differing_from_generated("policy:" + kShipped + ",arithmetic=strict",
+                                            evade_shipped_policy::reset,
+                                            evade_shipped_policy::controller_step),
+            0);
+}
+
+// policy:MODEL,arithmetic=fma = the code generated with --arithmetic fma, and not the strict code
+// (the two arithmetics round differently, so the comparison can fail).
+TEST(PolicyController, FmaOptionMatchesTheGeneratedFmaControllerStep) {
+  EXPECT_EQ(cycles_differing_from_generated("policy:" + kShipped + ",arithmetic=fma",
+                                            evade_shipped_policy_fma::reset,
+                                            evade_shipped_policy_fma::controller_step),
+            0);
+  EXPECT_GT(cycles_differing_from_generated("policy:" + kShipped + ",arithmetic=fma",
+                                            evade_shipped_policy::reset,
+                                            evade_shipped_policy::controller_step),
+            0);
 }
 
 // `evade eval --controller policy+filter:MODEL,models/safety_filter.json` (FilterController
@@ -113,6 +145,12 @@ TEST(PolicyController, RefusesUnusableModelFiles) {
       {"policy:" + dir.file("absent.safetensors"), "cannot open"},
       {"policy:" + truncated, "truncated"},
       {"policy:" + dir.path(), "not a regular file"},
+      {"policy:" + kShipped + ",arithmetic=fast", "arithmetic 'fast' is not strict or fma"},
+      {"policy:" + kShipped + ",arithmetic=", "arithmetic '' is not strict or fma"},
+      {"policy:" + kShipped + ",latency=on", "unknown option 'latency=on'"},
+      {"policy:" + kShipped + ",", "unknown option ''"},
+      {"policy:" + kPaperLayoutModel + ",latency_comp=on",
+       "latency_comp=on needs a model of layout rich"},
   };
   for (const auto& c : cases) {
     try {

@@ -86,6 +86,8 @@ class BinaryReader {
 
  private:
   void copy_out(void* out, size_t n) {
+    // An empty vector's data() may be null, and memcpy's pointers must never be null.
+    if (n == 0) return;
     if (n > size_ - pos_)
       throw std::runtime_error(source_ + ": truncated at offset " + std::to_string(pos_) +
                                " (need " + std::to_string(n) + " bytes)");

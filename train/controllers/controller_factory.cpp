@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <stdexcept>
 
 #include "apf/apf_params_file.hpp"
@@ -41,17 +42,32 @@ ControllerFactory make_controller_factory(const std::string& spec) {
         arg.empty() ? apf_hand_picked_params<double>() : load_apf_param_file(arg).params;
     return [params] { return std::make_unique<ApfController>(params); };
   }
-  if (kind == "policy") {  // policy:MODEL.safetensors[,latency_comp=on], the reference evaluator
+  if (kind == "policy") {
+    // policy:MODEL.safetensors[,latency_comp=on|off][,arithmetic=strict|fma]: the reference
+    // evaluator; arithmetic=fma gives the bits of code generated with --arithmetic fma.
     std::string path = arg;
     bool latency_comp = false;
+    PolicyArithmetic arithmetic = PolicyArithmetic::kStrict;
     const size_t comma = arg.find(',');
     if (comma != std::string::npos) {
       path = arg.substr(0, comma);
-      const std::string option = arg.substr(comma + 1);
-      if (option != "latency_comp=on" && option != "latency_comp=off")
-        throw std::invalid_argument("controller 'policy': unknown option '" + option +
-                                    "' (known: latency_comp=on|off)");
-      latency_comp = option == "latency_comp=on";
+      size_t start = comma + 1;
+      while (start <= arg.size()) {
+        const size_t end = std::min(arg.find(',', start), arg.size());
+        const std::string option = arg.substr(start, end - start);
+        start = end + 1;
+        if (option == "latency_comp=on" || option == "latency_comp=off") {
+          latency_comp = option == "latency_comp=on";
+        } else if (option.rfind("arithmetic=", 0) == 0) {
+          const std::string name = option.substr(std::string("arithmetic=").size());
+          if (!find_policy_arithmetic(name.c_str(), &arithmetic))
+            throw std::invalid_argument("controller 'policy': arithmetic '" + name +
+                                        "' is not strict or fma");
+        } else {
+          throw std::invalid_argument("controller 'policy': unknown option '" + option +
+                                      "' (known: latency_comp=on|off, arithmetic=strict|fma)");
+        }
+      }
     }
     const std::shared_ptr<const PreparedPolicy> policy = load_policy_for_controller(path);
     const ObsLayout layout = policy->view().layout;
@@ -60,8 +76,9 @@ ControllerFactory make_controller_factory(const std::string& spec) {
           "controller 'policy': latency_comp=on needs a model of layout rich (its compensated "
           "form is rich_stamped); '" +
           path + "' has layout " + obs_layout_info(layout).name);
-    return
-        [policy, latency_comp] { return std::make_unique<PolicyController>(policy, latency_comp); };
+    return [policy, latency_comp, arithmetic] {
+      return std::make_unique<PolicyController>(policy, latency_comp, arithmetic);
+    };
   }
   throw std::invalid_argument(
       "unknown controller kind '" + kind +

@@ -10,12 +10,14 @@ EVADE_STRICT_FP_FILE
 
 namespace evade {
 
-PolicyController::PolicyController(std::shared_ptr<const PreparedPolicy> policy, bool latency_comp)
+PolicyController::PolicyController(std::shared_ptr<const PreparedPolicy> policy, bool latency_comp,
+                                   PolicyArithmetic arithmetic)
     : policy_(std::move(policy)),
       view_(policy_->view()),
       obs_(static_cast<size_t>(policy_->view().obs_dim), 0.0f),
       scratch_(static_cast<size_t>(policy_->scratch_floats()), 0.0f) {
   if (latency_comp) view_.layout = latency_compensated(view_.layout);
+  view_.arithmetic = arithmetic;
   reset();
 }
 

@@ -19,8 +19,10 @@ class PolicyController : public Controller {
   // The prepared model is immutable and shared by all controllers of a factory.
   // latency_comp: a rich model's observation built as rich_stamped (same entries, from the
   // measurement stamps: velocity over capture times, centre extrapolated to now).
-  explicit PolicyController(std::shared_ptr<const PreparedPolicy> policy,
-                            bool latency_comp = false);
+  // arithmetic: the dense layers' multiply-add (docs/arithmetic.md); kFma gives the bits of the
+  // code `evade-codegen --arithmetic fma` generates from the same file.
+  explicit PolicyController(std::shared_ptr<const PreparedPolicy> policy, bool latency_comp = false,
+                            PolicyArithmetic arithmetic = PolicyArithmetic::kStrict);
   void reset() override;
   void step(const RawInputs& in, double qdot_cmd[ur5e::kNumJoints]) override;
 
@@ -30,7 +32,7 @@ class PolicyController : public Controller {
 
  private:
   std::shared_ptr<const PreparedPolicy> policy_;
-  PolicyView view_;  // the policy's, its layout compensated if asked
+  PolicyView view_;  // the policy's, its layout compensated and arithmetic set as asked
   ObsState state_{};
   FkResult<float> fk_{};
   std::vector<float> obs_;
