@@ -2,7 +2,8 @@
 // No input may crash, hang or read out of bounds; refusals are ModelFileError or CodegenError,
 // any other exception escapes and is reported as a crash. For every accepted model, the sources
 // must be printable ASCII without line splices, and the weight arrays must hold exactly the
-// model's values (parsed back from the hexfloat literals) in panel layout.
+// model's values (parsed back from the hexfloat literals) in panel layout; for a quantized model
+// the int8 arrays its q (decimal literals) in panel layout and the scale arrays its scales.
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -59,6 +60,47 @@ void check_panels(const std::string& source, const std::string& name, const std:
               evade::float_bits(w[static_cast<size_t>(j) * in + i]));
 }
 
+// The values of "static const int8_t <name>[...] = { ... };" in order (panel comments skipped).
+std::vector<int> int8_values(const std::string& source, const std::string& name) {
+  const size_t start = source.find("static const int8_t " + name + "[");
+  require(start != std::string::npos);
+  const size_t open = source.find("{\n", start);
+  const size_t close = source.find("\n};", open);
+  require(open != std::string::npos && close != std::string::npos);
+  std::vector<int> values;
+  for (size_t at = open + 2; at < close;) {
+    const size_t line_end = source.find('\n', at);
+    const std::string line = source.substr(at, line_end - at);
+    at = line_end + 1;
+    if (line.find("//") != std::string::npos) continue;
+    for (const char* p = line.c_str(); *p != '\0';) {
+      char* end = nullptr;
+      const long v = std::strtol(p, &end, 10);
+      if (end == p) {
+        ++p;
+        continue;
+      }
+      values.push_back(static_cast<int>(v));
+      p = end;
+    }
+  }
+  return values;
+}
+
+void check_quantized(const std::string& source, const std::string& layer,
+                     const evade::QuantizedMatrix& q, int out, int in) {
+  const std::vector<int> values = int8_values(source, layer + "Weights");
+  require(values.size() == q.q.size());
+  for (int j = 0; j < out; ++j)
+    for (int i = 0; i < in; ++i)
+      require(values[static_cast<size_t>(evade::policy_panel_index(in, out, i, j))] ==
+              q.q[static_cast<size_t>(j) * in + i]);
+  const std::vector<float> scales = array_values(source, layer + "Scale");
+  require(scales.size() == q.scale.size());
+  for (size_t j = 0; j < scales.size(); ++j)
+    require(evade::float_bits(scales[j]) == evade::float_bits(q.scale[j]));
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -84,10 +126,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const evade::PolicyModel model = evade::policy_from_safetensors(file, "fuzz");
   int in = model.obs_dim;
   for (size_t k = 0; k < model.hidden.size(); ++k) {
-    check_panels(sources.source, "kLayer" + std::to_string(k) + "Weights", model.weights[k],
-                 model.hidden[k], in);
+    const std::string layer = "kLayer" + std::to_string(k);
+    if (model.quantized)
+      check_quantized(sources.source, layer, model.quantized_hidden[k], model.hidden[k], in);
+    else
+      check_panels(sources.source, layer + "Weights", model.weights[k], model.hidden[k], in);
     in = model.hidden[k];
   }
-  check_panels(sources.source, "kMuWeights", model.mu_w, model.act_dim, in);
+  if (model.quantized)
+    check_quantized(sources.source, "kMu", model.quantized_mu, model.act_dim, in);
+  else
+    check_panels(sources.source, "kMuWeights", model.mu_w, model.act_dim, in);
   return 0;
 }

@@ -42,3 +42,12 @@ evade_warnings(evade_shipped_policy_fma)
 if(EVADE_HOST_NATIVE)
   target_compile_options(evade_shipped_policy_fma PRIVATE -march=native)
 endif()
+
+# The shipped model quantized (int8 weights with per-output float scales, docs/arithmetic.md "int8
+# weights"; evade-model quantize policy.safetensors policy_int8.safetensors; model card in
+# models/README.md), strict, for the tests, the bit-exactness matrix and BM_PolicyGenerated/int8.
+evade_add_policy(TARGET evade_shipped_policy_int8 MODEL policy_int8.safetensors)
+evade_warnings(evade_shipped_policy_int8)
+if(EVADE_HOST_NATIVE)
+  target_compile_options(evade_shipped_policy_int8 PRIVATE -march=native)
+endif()

@@ -3,7 +3,7 @@
 # trainer's Eigen pass, the cross-compiler bit-exactness matrix, and an installed-package consumer.
 
 evade_add_test(test_policy_runtime
-  SOURCES test_det_tanh.cpp test_policy_eval.cpp test_fused_multiply_add.cpp
+  SOURCES test_det_tanh.cpp test_policy_eval.cpp test_fused_multiply_add.cpp test_int8_kernels.cpp
   LIBS evade::runtime)
 
 # A small rich-layout model with observation normalisation, made by the build: its widths (40, 24)
@@ -42,7 +42,8 @@ evade_add_test(test_codegen
        evade_shipped_policy_fma codegen_test_rich_fma evade_shipped_policy_int8
        codegen_test_rich_int8)
 target_compile_definitions(test_codegen PRIVATE EVADE_TEST_RICH_MODEL="${EVADE_TEST_RICH_MODEL}"
-                                               EVADE_TEST_RICH_INT8_MODEL="${EVADE_TEST_RICH_INT8_MODEL}")
+                                               EVADE_TEST_RICH_INT8_MODEL="${EVADE_TEST_RICH_INT8_MODEL}"
+    EVADE_SHIPPED_POLICY_INT8_DIR="$<TARGET_PROPERTY:evade_shipped_policy_int8,EVADE_POLICY_DIR>")
 add_dependencies(test_codegen evade-codegen)
 
 if(EVADE_BUILD_TRAIN)

@@ -201,7 +201,7 @@ void expect_fma_forms_agree(std::mt19937& rng, long* differs_from_strict) {
   evade::policy_dense_panels<In, Out, true, evade::PolicyArithmetic::kFma, Width>(
       panels.data(), b.data(), x.data(), panel.data());
   evade::policy_dense_panels_with<In, Out, true, Width, evade::PolicyFmaSoftwareStep>(
-      panels.data(), b.data(), x.data(), soft.data());
+      panels.data(), static_cast<const float*>(nullptr), b.data(), x.data(), soft.data());
   evade::policy_dense_panels<In, Out, true, evade::PolicyArithmetic::kStrict, Width>(
       panels.data(), b.data(), x.data(), strict.data());
   EXPECT_EQ(std::memcmp(ref.data(), panel.data(), sizeof(float) * Out), 0)

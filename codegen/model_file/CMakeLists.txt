@@ -12,6 +12,7 @@ set(EVADE_MODEL_FILE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/file_io.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/model_file_error.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/policy_model.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/quantize_policy.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/random_policy.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/safetensors.cpp
 )
@@ -24,7 +25,7 @@ target_link_libraries(evade_model_file PUBLIC evade::runtime
                                        PRIVATE nlohmann_json::nlohmann_json OpenSSL::Crypto)
 evade_warnings(evade_model_file)
 
-# evade-model: make placeholder models and inspect model files.
+# evade-model: make placeholder models, inspect and quantize model files.
 add_executable(evade-model tool_main.cpp)
 target_link_libraries(evade-model PRIVATE evade::model_file CLI11::CLI11)
 evade_warnings(evade-model)

@@ -1,6 +1,7 @@
 // evade-model: make placeholder policy models and inspect model files.
 //   evade-model random --layout paper --hidden 512,256 --seed 1 [--obs-norm] [--bare] --out FILE
 //   evade-model info FILE
+//   evade-model quantize IN OUT   (int8 weights, per-output-channel scales: quantize_policy.hpp)
 // Errors (a bad file included) print "evade-model <cmd>: error: ..." and exit with status 2.
 #include <CLI/CLI.hpp>
 #include <charconv>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "evade/model_file/policy_model.hpp"
+#include "evade/model_file/quantize_policy.hpp"
 #include "evade/model_file/random_policy.hpp"
 #include "evade/model_file/safetensors.hpp"
 
@@ -60,6 +62,23 @@ void run_random(const RandomOptions& options) {
               options.bare ? ", no metadata" : "");
 }
 
+// Reads IN (validated), quantizes it and writes OUT atomically: on any error OUT is untouched.
+void run_quantize(const std::string& in_path, const std::string& out_path) {
+  const evade::PolicyModel model = evade::read_policy_model(in_path);
+  if (model.quantized)
+    throw std::invalid_argument(in_path + ": already quantized (its weights are int8)");
+  const evade::PolicyModel quantized = evade::quantize_policy(model);
+  evade::write_policy_model_atomic(out_path, quantized);
+  size_t int8_bytes = quantized.quantized_mu.q.size();
+  size_t scales = quantized.quantized_mu.scale.size();
+  for (const evade::QuantizedMatrix& layer : quantized.quantized_hidden) {
+    int8_bytes += layer.q.size();
+    scales += layer.scale.size();
+  }
+  std::printf("wrote %s (int8 weights: %zu bytes, %zu float scales)\n", out_path.c_str(),
+              int8_bytes, scales);
+}
+
 void run_info(const std::string& path) {
   const evade::SafetensorsFile file = evade::read_safetensors(path);
   const evade::PolicyModel model = evade::policy_from_safetensors(file, path);
@@ -71,6 +90,8 @@ void run_info(const std::string& path) {
   std::printf("obs layout        %s (%d observations)\n", model.layout_name.c_str(), model.obs_dim);
   std::printf("actions           %d, scale %.17g\n", model.act_dim, model.action_scale);
   std::printf("hidden            %s (%s)\n", hidden.c_str(), model.activation.c_str());
+  std::printf("weights           %s\n",
+              model.quantized ? "int8, one float scale per output (quantized)" : "float");
   if (model.has_obs_norm)
     std::printf("obs norm          on (eps %g, clip %g)\n", model.obs_norm_eps, model.obs_clip);
   else
@@ -112,6 +133,13 @@ int main(int argc, char** argv) {
   CLI::App* info = app.add_subcommand("info", "Validate a model file and print its contents");
   info->add_option("file", info_path, "Model file")->required();
   info->callback([&] { run_info(info_path); });
+
+  std::string quantize_in, quantize_out;
+  CLI::App* quantize = app.add_subcommand(
+      "quantize", "Write IN with int8 weights and per-output-channel float scales as OUT");
+  quantize->add_option("in", quantize_in, "Float model file")->required();
+  quantize->add_option("out", quantize_out, "Quantized model file to write")->required();
+  quantize->callback([&] { run_quantize(quantize_in, quantize_out); });
 
   try {
     app.parse(argc, argv);

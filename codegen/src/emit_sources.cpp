@@ -73,6 +73,19 @@ std::string arithmetic_comment(const EmitInput& in) {
   if (in.panel_width != kPolicyPanelWidth)
     s += "// Weights        panels of " + str(in.panel_width) +
          " outputs (--panel-width; the bits do not depend on it)\n";
+  const PolicyModel& m = in.policy->model();
+  if (m.quantized) {
+    size_t int8_bytes = m.quantized_mu.q.size(), scales = m.quantized_mu.scale.size();
+    for (const QuantizedMatrix& layer : m.quantized_hidden) {
+      int8_bytes += layer.q.size();
+      scales += layer.scale.size();
+    }
+    s += "// Quantized      int8 weights, one float scale per output (docs/arithmetic.md \"int8\n";
+    s += "//                weights\"): each weight is float(q) * scale[j] rounded once, then "
+         "the\n";
+    s += "//                multiply-add above; " + str(static_cast<long>(int8_bytes)) +
+         " bytes of int8 weights, " + str(static_cast<long>(4 * scales)) + " bytes of scales\n";
+  }
   return s;
 }
 
@@ -181,13 +194,36 @@ std::string hidden_const(size_t k) {
   return "kHidden" + str(static_cast<long>(k));
 }
 
-// values as hexfloat literals, kValuesPerLine per line, each line indented.
-void append_rows(std::string* s, const float* values, size_t count, const std::string& indent) {
-  for (size_t i = 0; i < count; i += kValuesPerLine) {
+// A weight as a literal: a float as hexfloat (exact), an int8 as a decimal integer.
+std::string value_literal(float v) {
+  return hexfloat_literal(v);
+}
+std::string value_literal(int8_t v) {
+  return str(v);
+}
+// Values per line of a weight table: 8 floats or 16 int8.
+constexpr size_t values_per_line(float) {
+  return kValuesPerLine;
+}
+constexpr size_t values_per_line(int8_t) {
+  return 2 * kValuesPerLine;
+}
+const char* c_type_name(float) {
+  return "float";
+}
+const char* c_type_name(int8_t) {
+  return "int8_t";
+}
+
+// values as literals, values_per_line(T) per line, each line indented.
+template <typename T>
+void append_rows(std::string* s, const T* values, size_t count, const std::string& indent) {
+  const size_t per_line = values_per_line(T{});
+  for (size_t i = 0; i < count; i += per_line) {
     *s += indent;
-    for (size_t k = i; k < count && k < i + kValuesPerLine; ++k) {
-      *s += hexfloat_literal(values[k]);
-      *s += k + 1 < count ? (k + 1 < i + kValuesPerLine ? ", " : ",") : "";
+    for (size_t k = i; k < count && k < i + per_line; ++k) {
+      *s += value_literal(values[k]);
+      *s += k + 1 < count ? (k + 1 < i + per_line ? ", " : ",") : "";
     }
     *s += "\n";
   }
@@ -203,15 +239,18 @@ void append_float_array(std::string* s, const std::string& name, const std::stri
 
 // A layer's weights (input-major wt [in][out]) in the runtime's panel layout, one comment per
 // panel and every input's values starting on a new line.
+template <typename T>
 void append_panel_weights(std::string* s, const std::string& name, const std::string& size,
-                          const std::vector<float>& wt, int in, int out, int panel_width,
+                          const std::vector<T>& wt, int in, int out, int panel_width,
                           const std::string& comment) {
   *s += "// " + comment + "\n";
-  *s += "alignas(64) static const float " + name + "[" + size + "] = {\n";
-  std::vector<float> row;
+  *s += "alignas(64) static const " + std::string(c_type_name(T{})) + " " + name + "[" + size +
+        "] = {\n";
+  std::vector<T> row;
+  const int per_line = static_cast<int>(values_per_line(T{}));
   for (int first = 0; first < out; first += panel_width) {
     const int width = out - first < panel_width ? out - first : panel_width;
-    const int lines = (width + kValuesPerLine - 1) / kValuesPerLine;
+    const int lines = (width + per_line - 1) / per_line;
     *s += "    // panel " + str(first / panel_width) + ": outputs " + str(first) + ".." +
           str(first + width - 1) + ", inputs 0.." + str(in - 1) + ", " + str(lines) +
           (lines == 1 ? " line" : " lines") + " per input\n";
@@ -276,6 +315,8 @@ std::string emit_header(const EmitInput& in) {
   for (size_t k = 0; k < m.hidden.size(); ++k)
     s += "constexpr int " + hidden_const(k) + " = " + str(m.hidden[k]) + ";\n";
   s += "constexpr bool kHasObsNorm = " + std::string(m.has_obs_norm ? "true" : "false") + ";\n";
+  if (m.quantized)
+    s += "constexpr bool kInt8Weights = true;  // weights int8 with per-output scales\n";
   s += std::string("constexpr evade::PolicyArithmetic kArithmetic = evade::PolicyArithmetic::") +
        (in.arithmetic == PolicyArithmetic::kFma ? "kFma;  // dense layers: fused multiply-add\n"
                                                 : "kStrict;  // every + and * rounded\n");
@@ -365,7 +406,11 @@ std::string emit_source(const EmitInput& in) {
        str(in.panel_width) + "\n";
   s += "// (the last may be narrower), each panel input-major [inputs][panel width], panels one\n";
   s += "// after the other; element W[j][i] (output j, input i) is at policy_panel_index(in, out, "
-       "i, j).\n\n";
+       "i, j).\n";
+  if (m.quantized)
+    s += "// Quantized: the tables hold int8 q, and W[j][i] = evade::policy_dequantize(q, "
+         "Scale[j]).\n";
+  s += "\n";
 
   if (m.has_obs_norm) {
     append_float_array(&s, "kObsMean", "kObsDim", m.obs_mean,
@@ -383,17 +428,34 @@ std::string emit_source(const EmitInput& in) {
                              str(static_cast<long>(2 * k)) + "): " + in_const + " -> " +
                              hidden_const(k) + ", ReLU.";
     append_float_array(&s, layer_name(k) + "Bias", hidden_const(k), m.biases[k], what + " Bias.");
-    append_panel_weights(&s, layer_name(k) + "Weights", in_const + " * " + hidden_const(k),
-                         p.hidden_weights_t(static_cast<int>(k)), in_dim, m.hidden[k],
-                         in.panel_width, what + " Weights, panel layout.");
+    if (m.quantized) {
+      const QuantizedMatrix& q = m.quantized_hidden[k];
+      append_float_array(&s, layer_name(k) + "Scale", hidden_const(k), q.scale,
+                         what + " Scales, one per output.");
+      append_panel_weights(&s, layer_name(k) + "Weights", in_const + " * " + hidden_const(k),
+                           transpose(q.q, m.hidden[k], in_dim), in_dim, m.hidden[k], in.panel_width,
+                           what + " int8 weights, panel layout.");
+    } else {
+      append_panel_weights(&s, layer_name(k) + "Weights", in_const + " * " + hidden_const(k),
+                           p.hidden_weights_t(static_cast<int>(k)), in_dim, m.hidden[k],
+                           in.panel_width, what + " Weights, panel layout.");
+    }
     s += "\n";
     in_const = hidden_const(k);
     in_dim = m.hidden[k];
   }
   const std::string head = "Head mu: " + in_const + " -> kActDim, no activation.";
   append_float_array(&s, "kMuBias", "kActDim", m.mu_b, head + " Bias.");
-  append_panel_weights(&s, "kMuWeights", in_const + " * kActDim", p.mu_weights_t(), in_dim,
-                       m.act_dim, in.panel_width, head + " Weights, panel layout.");
+  if (m.quantized) {
+    append_float_array(&s, "kMuScale", "kActDim", m.quantized_mu.scale,
+                       head + " Scales, one per output.");
+    append_panel_weights(&s, "kMuWeights", in_const + " * kActDim",
+                         transpose(m.quantized_mu.q, m.act_dim, in_dim), in_dim, m.act_dim,
+                         in.panel_width, head + " int8 weights, panel layout.");
+  } else {
+    append_panel_weights(&s, "kMuWeights", in_const + " * kActDim", p.mu_weights_t(), in_dim,
+                         m.act_dim, in.panel_width, head + " Weights, panel layout.");
+  }
   s += "\n";
 
   // One function per layer (EVADE_NOINLINE: see policy_kernels.hpp).
@@ -403,14 +465,15 @@ std::string emit_source(const EmitInput& in) {
     s += "EVADE_NOINLINE static void layer" + str(static_cast<long>(k)) +
          "(const float* x, float* y) noexcept {\n";
     s += "  evade::policy_dense_panels<" + in_const + ", " + hidden_const(k) +
-         ", true, kArithmetic, kPanelWidth>(" + layer_name(k) + "Weights, " + layer_name(k) +
-         "Bias, x, y);\n";
+         ", true, kArithmetic, kPanelWidth>(" + layer_name(k) + "Weights, " +
+         (m.quantized ? layer_name(k) + "Scale, " : "") + layer_name(k) + "Bias, x, y);\n";
     s += "}\n\n";
     in_const = hidden_const(k);
   }
   s += "EVADE_NOINLINE static void mu_head(const float* x, float* y) noexcept {\n";
   s += "  evade::policy_dense_panels<" + in_const +
-       ", kActDim, false, kArithmetic, kPanelWidth>(kMuWeights, kMuBias, x, y);\n";
+       ", kActDim, false, kArithmetic, kPanelWidth>(kMuWeights, " +
+       (m.quantized ? "kMuScale, " : "") + "kMuBias, x, y);\n";
   s += "}\n\n";
 
   if (in.filter) {

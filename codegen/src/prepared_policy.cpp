@@ -9,17 +9,6 @@ EVADE_STRICT_FP_FILE
 
 namespace evade {
 
-std::vector<float> transpose(const std::vector<float>& w, int rows, int cols) {
-  if (w.size() != static_cast<size_t>(rows) * static_cast<size_t>(cols))
-    throw std::invalid_argument("transpose: " + std::to_string(w.size()) + " values for a " +
-                                std::to_string(rows) + " x " + std::to_string(cols) + " matrix");
-  std::vector<float> t(w.size());
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c)
-      t[static_cast<size_t>(c) * rows + r] = w[static_cast<size_t>(r) * cols + c];
-  return t;
-}
-
 PreparedPolicy::PreparedPolicy(const PolicyModel& model, PolicyArithmetic arithmetic)
     : model_(model) {
   ObsLayoutInfo layout{};

@@ -4,7 +4,8 @@
     scripts/fuzz/make_corpus.py EVADE_MODEL_TOOL OUT_DIR
 
 OUT_DIR/model_file/: malformed safetensors files, one per refusal of the reader (header length,
-header JSON, entry fields, offsets, policy tensors and metadata) plus two valid models.
+header JSON, entry fields, offsets, policy tensors and metadata, a quantized model's scales and
+int8 values) plus three valid models (one quantized by `evade-model quantize`).
 OUT_DIR/codegen/: models the reader accepts whose contents stress the generator (hostile metadata
 text, extreme but finite weights, partial panels, three hidden layers) plus a few refusals.
 The names say what each input is; the output is deterministic. Replayed by CTest
@@ -62,6 +63,49 @@ def make_model(tool, args):
                        stdout=subprocess.DEVNULL)
         with open(path, "rb") as f:
             return f.read()
+
+
+def make_quantized(tool, args):
+    """A model of `evade-model random ARGS`, quantized by `evade-model quantize` (int8 weights)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path, out = os.path.join(tmp, "m.safetensors"), os.path.join(tmp, "q.safetensors")
+        subprocess.run([tool, "random", *args, "--out", path], check=True,
+                       stdout=subprocess.DEVNULL)
+        subprocess.run([tool, "quantize", path, out], check=True, stdout=subprocess.DEVNULL)
+        with open(out, "rb") as f:
+            return f.read()
+
+
+def with_byte(header, data, name, index, value):
+    """data with byte `index` of (I8) tensor `name` set to value (0..255)."""
+    begin = header[name]["data_offsets"][0] + index
+    return data[:begin] + bytes([value]) + data[begin + 1:]
+
+
+def quantized_cases(quantized):
+    """Refusals of a quantized model (policy_model.hpp): scales, int8 range, missing pieces."""
+    h, d = split(quantized)
+    scale = "latent_pi.0.weight_scale"
+    cases = {"quantized_valid": quantized}
+    for label, value in [("zero", 0.0), ("negative", -0.5), ("nan", float("nan")),
+                         ("inf", float("inf")), ("overflow", 3e37)]:
+        cases[f"quantized_scale_{label}"] = join(h, with_value(h, d, scale, 1, value))
+    cases["quantized_int8_m128"] = join(h, with_byte(h, d, "latent_pi.0.weight", 2, 0x80))
+    cases["quantized_scale_missing"] = join(*relayout_keep_dtypes(h, d, drop="mu.weight_scale"))
+    return cases
+
+
+def relayout_keep_dtypes(header, data, drop):
+    """The file with tensor `drop` removed, every other tensor's bytes and dtype kept."""
+    out = {"__metadata__": header["__metadata__"]} if "__metadata__" in header else {}
+    packed = b""
+    for k in tensor_names(header):
+        if k == drop:
+            continue
+        begin, end = header[k]["data_offsets"]
+        out[k] = dict(header[k], data_offsets=[len(packed), len(packed) + end - begin])
+        packed += data[begin:end]
+    return out, packed
 
 
 def model_file_cases(valid, bare):
@@ -186,6 +230,12 @@ def codegen_cases(tool):
     cases["refused_bare_nan_weight"] = join(hb, with_value(hb, db, first, 0, float("nan")))
     cases["refused_rich_without_metadata_layout"] = join(
         {k: v for k, v in h.items() if k != "__metadata__"}, d)
+    q = make_quantized(tool, ["--layout", "rich", "--hidden", "33,2,5", "--seed", "15",
+                              "--obs-norm"])
+    cases["accepted_quantized_three_layers_partial_panels"] = q
+    hq, dq = split(q)
+    cases["refused_quantized_zero_scale"] = join(
+        hq, with_value(hq, dq, "mu.weight_scale", 0, 0.0))
     return cases
 
 
@@ -195,7 +245,10 @@ def main():
     tool, out = sys.argv[1], sys.argv[2]
     valid = make_model(tool, ["--layout", "paper", "--hidden", "3,2", "--seed", "2", "--obs-norm"])
     bare = make_model(tool, ["--layout", "paper", "--hidden", "2", "--seed", "5", "--bare"])
-    for target, cases in [("model_file", model_file_cases(valid, bare)),
+    quantized = make_quantized(tool, ["--layout", "paper", "--hidden", "3,2", "--seed", "2",
+                                      "--obs-norm"])
+    for target, cases in [("model_file", {**model_file_cases(valid, bare),
+                                          **quantized_cases(quantized)}),
                           ("codegen", codegen_cases(tool))]:
         os.makedirs(os.path.join(out, target), exist_ok=True)
         for name, blob in sorted(cases.items()):

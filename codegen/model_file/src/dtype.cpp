@@ -9,7 +9,8 @@
 namespace evade {
 namespace {
 
-// Every dtype of the safetensors specification; only the float ones can hold a policy.
+// Every dtype of the safetensors specification; the float ones and I8 (quantized weights) can
+// hold a policy.
 constexpr FloatDecoding kNo = FloatDecoding::kNotReadable;
 constexpr DtypeInfo kDtypes[] = {
     {"F32", 4, FloatDecoding::kF32},
@@ -18,7 +19,7 @@ constexpr DtypeInfo kDtypes[] = {
     {"BF16", 2, FloatDecoding::kBF16},
     {"BOOL", 1, kNo},
     {"U8", 1, kNo},
-    {"I8", 1, kNo},
+    {"I8", 1, FloatDecoding::kI8},
     {"F8_E5M2", 1, kNo},
     {"F8_E4M3", 1, kNo},
     {"F8_E8M0", 1, kNo},
@@ -72,7 +73,7 @@ const DtypeInfo* find_dtype(const std::string& name) {
 }
 
 const char* readable_dtype_names() {
-  return "F32, F64, F16, BF16";
+  return "F32, F64, F16, BF16, I8";
 }
 
 float decode_as_float(const DtypeInfo& info, const uint8_t* bytes) {
@@ -89,6 +90,8 @@ float decode_as_float(const DtypeInfo& info, const uint8_t* bytes) {
       return half_to_float(static_cast<uint16_t>(raw));
     case FloatDecoding::kBF16:  // the upper half of a float32
       return float_from_bits(static_cast<uint32_t>(raw) << 16);
+    case FloatDecoding::kI8:  // two's complement, exact in float
+      return static_cast<float>(static_cast<int8_t>(static_cast<uint8_t>(raw)));
     case FloatDecoding::kNotReadable:
       break;
   }

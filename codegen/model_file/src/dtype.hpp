@@ -1,5 +1,6 @@
 // Safetensors dtypes: the names the format defines, their sizes, and the decoding of the ones a
-// policy may be stored in (F32, and F64/F16/BF16 converted to float32).
+// policy may be stored in (F32, F64/F16/BF16 converted to float32, and I8 for the int8 weights of
+// a quantized model: every int8 value is exactly a float).
 #pragma once
 
 #include <cstddef>
@@ -9,7 +10,7 @@
 namespace evade {
 
 // How decode_as_float() reads a dtype; kNotReadable for dtypes a policy cannot be stored in.
-enum class FloatDecoding { kNotReadable, kF32, kF64, kF16, kBF16 };
+enum class FloatDecoding { kNotReadable, kF32, kF64, kF16, kBF16, kI8 };
 
 struct DtypeInfo {
   const char* name;
@@ -20,7 +21,7 @@ struct DtypeInfo {
 // The dtype called name, or nullptr if safetensors defines no such dtype.
 const DtypeInfo* find_dtype(const std::string& name);
 
-// "F32, F64, F16, BF16": the dtypes a model file may use, for messages.
+// "F32, F64, F16, BF16, I8": the dtypes a model file may use, for messages.
 const char* readable_dtype_names();
 
 // Decodes one little-endian element of a readable dtype (decoding != kNotReadable) at bytes[0,

@@ -9,6 +9,8 @@
 
 #include "bounded_json.hpp"
 #include "evade/model_file/content_hash.hpp"
+#include "evade/runtime/float_bits.hpp"
+#include "evade/runtime/quantized_weight.hpp"
 
 namespace evade {
 namespace {
@@ -53,6 +55,19 @@ std::string format_double(double value) {
   char buffer[64];
   const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
   return std::string(buffer, result.ptr);
+}
+
+// A float for messages: "NaN", "+Inf", "-Inf" or the shortest round-trip decimal.
+std::string float_text(float value) {
+  if (std::isnan(value)) return "NaN";
+  if (std::isinf(value)) return value > 0 ? "+Inf" : "-Inf";
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);  // shortest float
+  return std::string(buffer, result.ptr);
+}
+
+std::string scale_name(const std::string& weight_name) {
+  return weight_name + "_scale";
 }
 
 std::string known_layouts_text() {
@@ -206,7 +221,9 @@ class PolicyReader {
       const Tensor& bias = require(latent_bias_name(layer), "");
       expect_shape(bias, {outputs}, "one per output of " + weight_name);
       model->hidden.push_back(static_cast<int>(outputs));
-      model->weights.push_back(weight->values);
+      QuantizedMatrix quantized;
+      model->weights.push_back(read_weight(*weight, &quantized));
+      model->quantized_hidden.push_back(std::move(quantized));
       model->biases.push_back(bias.values);
       inputs = outputs;
     }
@@ -230,7 +247,8 @@ class PolicyReader {
     const Tensor& log_std_b = require("log_std.bias", hint);
     expect_shape(log_std_b, {kActionDim}, "6 joint speeds");
     model->act_dim = kActionDim;
-    model->mu_w = mu_w.values;
+    model->mu_w = read_weight(mu_w, &model->quantized_mu);
+    check_quantized_all_or_none(model);
     model->mu_b = mu_b.values;
     model->log_std_w = log_std_w.values;
     model->log_std_b = log_std_b.values;
@@ -247,6 +265,99 @@ class PolicyReader {
       model->obs_mean = mean->values;
       model->obs_var = var->values;
     }
+  }
+
+  // The effective values of a [out, in] weight tensor. Stored quantized (I8 with NAME_scale, see
+  // policy_model.hpp) they are policy_dequantize(q, scale[row]) and *quantized gets q and scale.
+  std::vector<float> read_weight(const Tensor& weight, QuantizedMatrix* quantized) {
+    const std::string scale_tensor = scale_name(weight.name);
+    const Tensor* scale = find(scale_tensor);
+    const bool int8 = weight.stored_dtype == "I8";
+    weight_is_int8_.emplace_back(weight.name, int8);
+    if (!int8) {
+      if (scale != nullptr)
+        fail(tensor_field(scale_tensor), "is the scale of quantized weights, but " +
+                                             quote_for_message(weight.name) + " is " +
+                                             weight.stored_dtype + ", not I8");
+      return weight.values;
+    }
+    int8_weights_.insert(weight.name);
+    if (scale == nullptr)
+      fail(tensor_field(scale_tensor), "missing; the I8 weights " + quote_for_message(weight.name) +
+                                           " need one F32 scale per output row");
+    const int64_t rows = weight.shape[0];
+    const auto cols = static_cast<uint64_t>(weight.shape[1]);
+    expect_shape(*scale, {rows}, "one scale per output row of " + weight.name);
+    if (scale->stored_dtype == "I8")
+      fail(tensor_field(scale_tensor), "is I8; scales are float (F32)");
+    for (size_t j = 0; j < scale->values.size(); ++j) {
+      const float value = scale->values[j];
+      if (std::isfinite(value) && value > 0) continue;
+      fail(element_field(scale_tensor, j),
+           "is " + float_text(value) + "; a quantization scale must be finite and > 0",
+           element_offset(*scale, j));
+    }
+    quantized->q.resize(weight.values.size());
+    quantized->scale = scale->values;
+    std::vector<float> values(weight.values.size());
+    for (size_t k = 0; k < weight.values.size(); ++k) {
+      const float stored = weight.values[k];
+      const uint64_t row = k / cols;
+      const std::string where =
+          element_field(weight.name, row) + "[" + std::to_string(k % cols) + "]";
+      // Values parsed from I8 are integers in [-128, 127]; one built in memory may be anything.
+      if (!(stored >= -kPolicyInt8Max && stored <= kPolicyInt8Max &&
+            stored == static_cast<float>(static_cast<int>(stored))))
+        fail(where,
+             "is " + float_text(stored) +
+                 "; quantized weights are integers in [-127, 127] "
+                 "(symmetric: -128 has no positive counterpart)",
+             element_offset(weight, k));
+      quantized->q[k] = static_cast<int8_t>(stored);
+      values[k] = policy_dequantize(quantized->q[k], quantized->scale[row]);
+      if (!std::isfinite(values[k]))
+        fail(element_field(scale_tensor, row),
+             "is " + float_text(quantized->scale[row]) + ": times the weight " +
+                 std::to_string(static_cast<int>(stored)) + " at " + where +
+                 " it overflows float; every effective weight must be finite");
+    }
+    return values;
+  }
+
+  // Either every latent_pi / mu weight is I8 or none is (the generated code quantizes all).
+  void check_quantized_all_or_none(PolicyModel* model) const {
+    const auto& [first_name, first_int8] = weight_is_int8_.front();
+    for (const auto& [name, int8] : weight_is_int8_)
+      if (int8 != first_int8)
+        fail(tensor_field(name), std::string("is ") + (int8 ? "I8" : "float") + ", but " +
+                                     quote_for_message(first_name) + " is " +
+                                     (first_int8 ? "I8" : "float") +
+                                     "; a quantized model stores every latent_pi.*.weight and "
+                                     "mu.weight as I8 with a _scale tensor, a float one none");
+    model->quantized = first_int8;
+    if (!first_int8) {
+      model->quantized_hidden.clear();
+      model->quantized_mu = QuantizedMatrix{};
+    }
+  }
+
+  // "tensor 'NAME'[index]"
+  static std::string element_field(const std::string& name, uint64_t index) {
+    return tensor_field(name) + "[" + std::to_string(index) + "]";
+  }
+
+  static uint64_t element_offset(const Tensor& tensor, uint64_t index) {
+    if (tensor.file_offset == 0) return ModelFileError::kNoOffset;
+    return tensor.file_offset + index * safetensors_dtype_size(tensor.stored_dtype);
+  }
+
+  // I8 holds only the quantized weights; every other tensor is a float dtype.
+  void check_int8_only_for_weights() const {
+    for (const Tensor& tensor : file_.tensors)
+      if (tensor.stored_dtype == "I8" && !int8_weights_.count(tensor.name))
+        fail(tensor_field(tensor.name),
+             "is I8; only latent_pi.*.weight and mu.weight may be stored quantized (I8 with a "
+             "_scale tensor); biases, log_std, obs_rms and scales are float");
   }
 
   void check_no_unexpected_tensors() const {
@@ -357,6 +468,7 @@ class PolicyReader {
   }
 
   void check_values(const PolicyModel& model) const {
+    check_int8_only_for_weights();
     for (const Tensor& tensor : file_.tensors) check_finite(tensor);
     if (!model.has_obs_norm) return;
     for (size_t i = 0; i < model.obs_var.size(); ++i)
@@ -388,6 +500,8 @@ class PolicyReader {
   bool is_evade_file_ = false;
   std::map<std::string, const Tensor*> tensors_;
   std::set<std::string> used_;
+  std::vector<std::pair<std::string, bool>> weight_is_int8_;  // each weight read, I8 or not
+  std::set<std::string> int8_weights_;
 };
 
 // Builds a tensor from model fields, refusing a value count that disagrees with the shape.
@@ -411,6 +525,45 @@ Tensor make_tensor(const std::string& name, std::vector<int64_t> shape,
   return tensor;
 }
 
+// The stored tensors of a quantized weight matrix [rows, cols]: NAME as I8 and NAME_scale. The
+// model's float weights must be exactly their products (the reader recomputes them from these).
+void append_quantized(const std::string& name, int64_t rows, int64_t cols,
+                      const QuantizedMatrix& quantized, const std::vector<float>& weights,
+                      const std::string& field_name, std::vector<Tensor>* tensors) {
+  const std::string source = "policy_to_safetensors";
+  if (quantized.q.size() != static_cast<size_t>(rows * cols) ||
+      weights.size() != quantized.q.size() || quantized.scale.size() != static_cast<size_t>(rows))
+    throw ModelFileError(source, field_name,
+                         "the quantized form has " + std::to_string(quantized.q.size()) +
+                             " weights and " + std::to_string(quantized.scale.size()) +
+                             " scales for a " + shape_text({rows, cols}) + " matrix");
+  std::vector<float> stored(quantized.q.size());
+  for (size_t k = 0; k < stored.size(); ++k) {
+    stored[k] = quantized.q[k];
+    const float effective =
+        policy_dequantize(quantized.q[k], quantized.scale[k / static_cast<uint64_t>(cols)]);
+    if (float_bits(effective) != float_bits(weights[k]))
+      throw ModelFileError(source, field_name,
+                           "element " + std::to_string(k) + " is " + float_text(weights[k]) +
+                               ", not q * scale = " + float_text(effective) +
+                               " (float weights edited without re-quantizing?)");
+  }
+  Tensor tensor = make_tensor(name, {rows, cols}, stored, field_name);
+  tensor.stored_dtype = "I8";
+  tensors->push_back(std::move(tensor));
+  tensors->push_back(make_tensor(scale_name(name), {rows}, quantized.scale, field_name + " scale"));
+}
+
+// A weight matrix as stored: float, or quantized (NAME I8 + NAME_scale).
+void append_weight(const PolicyModel& model, const std::string& name, int64_t rows, int64_t cols,
+                   const std::vector<float>& weights, const QuantizedMatrix* quantized,
+                   const std::string& field_name, std::vector<Tensor>* tensors) {
+  if (model.quantized)
+    append_quantized(name, rows, cols, *quantized, weights, field_name, tensors);
+  else
+    tensors->push_back(make_tensor(name, {rows, cols}, weights, field_name));
+}
+
 }  // namespace
 
 PolicyModel policy_from_safetensors(const SafetensorsFile& file, const std::string& source) {
@@ -423,17 +576,21 @@ SafetensorsFile policy_to_safetensors(const PolicyModel& model) {
     throw ModelFileError(source, "hidden", "a policy needs at least one hidden layer");
   if (model.weights.size() != model.hidden.size() || model.biases.size() != model.hidden.size())
     throw ModelFileError(source, "weights", "need one weight matrix and bias per hidden layer");
+  if (model.quantized && model.quantized_hidden.size() != model.hidden.size())
+    throw ModelFileError(source, "quantized_hidden", "need one per hidden layer");
   SafetensorsFile file;
   int64_t inputs = model.obs_dim;
   for (size_t k = 0; k < model.hidden.size(); ++k) {
     const std::string layer = "[" + std::to_string(k) + "]";
-    file.tensors.push_back(make_tensor(latent_weight_name(k), {model.hidden[k], inputs},
-                                       model.weights[k], "weights" + layer));
+    append_weight(model, latent_weight_name(k), model.hidden[k], inputs, model.weights[k],
+                  model.quantized ? &model.quantized_hidden[k] : nullptr, "weights" + layer,
+                  &file.tensors);
     file.tensors.push_back(
         make_tensor(latent_bias_name(k), {model.hidden[k]}, model.biases[k], "biases" + layer));
     inputs = model.hidden[k];
   }
-  file.tensors.push_back(make_tensor("mu.weight", {model.act_dim, inputs}, model.mu_w, "mu_w"));
+  append_weight(model, "mu.weight", model.act_dim, inputs, model.mu_w, &model.quantized_mu, "mu_w",
+                &file.tensors);
   file.tensors.push_back(make_tensor("mu.bias", {model.act_dim}, model.mu_b, "mu_b"));
   file.tensors.push_back(
       make_tensor("log_std.weight", {model.act_dim, inputs}, model.log_std_w, "log_std_w"));

@@ -143,7 +143,7 @@ class SafetensorsParser {
     if (dtype->decoding == FloatDecoding::kNotReadable)
       fail(field, "dtype " + quote_for_message(name) +
                       " cannot hold policy weights (a model file uses " + readable_dtype_names() +
-                      "; F64, F16, BF16 are converted to F32)");
+                      "; F64, F16, BF16 are converted to F32, I8 holds quantized weights)");
     return dtype;
   }
 
@@ -286,6 +286,14 @@ bool shape_holds(const std::vector<int64_t>& shape, uint64_t count) {
 
 namespace {
 
+// Tensors parsed from I8 (or built as I8: quantized weights) are written as I8, all others F32.
+bool is_int8(const Tensor& tensor) {
+  return tensor.stored_dtype == "I8";
+}
+size_t written_bytes(const Tensor& tensor) {
+  return is_int8(tensor) ? 1 : 4;
+}
+
 // The tensors in file order (by name), after checking they can be written.
 std::vector<const Tensor*> checked_in_file_order(const std::vector<Tensor>& tensors) {
   std::vector<const Tensor*> ordered;
@@ -305,6 +313,16 @@ std::vector<const Tensor*> checked_in_file_order(const std::vector<Tensor>& tens
       throw ModelFileError("serialize_safetensors", field,
                            "shape has negative dimensions or does not match its " +
                                std::to_string(tensor.values.size()) + " values");
+    if (is_int8(tensor))
+      for (size_t k = 0; k < tensor.values.size(); ++k) {
+        const float value = tensor.values[k];
+        if (!(value >= -128.0f && value <= 127.0f &&
+              value == static_cast<float>(static_cast<int>(value))))
+          throw ModelFileError("serialize_safetensors", field,
+                               "element " + std::to_string(k) +
+                                   " of an I8 tensor is not an "
+                                   "integer in [-128, 127]");
+      }
   }
   return ordered;
 }
@@ -315,6 +333,11 @@ void append_le32(uint32_t bits, std::vector<uint8_t>* out) {
 
 void append_tensor_data(const std::vector<const Tensor*>& ordered, std::vector<uint8_t>* out) {
   for (const Tensor* tensor : ordered) {
+    if (is_int8(*tensor)) {  // checked_in_file_order: integers in [-128, 127]
+      for (const float value : tensor->values)
+        out->push_back(static_cast<uint8_t>(static_cast<int8_t>(value)));
+      continue;
+    }
     for (const float value : tensor->values) {
       uint32_t bits;
       std::memcpy(&bits, &value, sizeof(bits));
@@ -369,10 +392,10 @@ std::vector<uint8_t> serialize_safetensors(const SafetensorsFile& file) {
   }
   uint64_t offset = 0;
   for (const Tensor* tensor : ordered) {
-    const uint64_t end = offset + 4 * tensor->values.size();
+    const uint64_t end = offset + written_bytes(*tensor) * tensor->values.size();
     if (header.size() > 1) header += ",";
-    header +=
-        json_string(tensor->name, tensor_field(tensor->name)) + ":{\"dtype\":\"F32\",\"shape\":[";
+    header += json_string(tensor->name, tensor_field(tensor->name)) + ":{\"dtype\":\"" +
+              (is_int8(*tensor) ? "I8" : "F32") + "\",\"shape\":[";
     for (size_t i = 0; i < tensor->shape.size(); ++i)
       header += (i ? "," : "") + std::to_string(tensor->shape[i]);
     header += "],\"data_offsets\":[" + std::to_string(offset) + "," + std::to_string(end) + "]}";

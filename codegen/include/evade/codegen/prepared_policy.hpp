@@ -4,6 +4,8 @@
 // so they agree on what the model's network is.
 #pragma once
 
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "evade/model_file/policy_model.hpp"
@@ -45,7 +47,18 @@ class PreparedPolicy {
   mutable std::vector<float> scratch_;
 };
 
-// W [rows][cols] row-major -> W^T [cols][rows] row-major.
-std::vector<float> transpose(const std::vector<float>& w, int rows, int cols);
+// W [rows][cols] row-major -> W^T [cols][rows] row-major (floats, or the int8 of a quantized
+// model); throws std::invalid_argument if w does not hold rows * cols values.
+template <typename T>
+std::vector<T> transpose(const std::vector<T>& w, int rows, int cols) {
+  if (w.size() != static_cast<size_t>(rows) * static_cast<size_t>(cols))
+    throw std::invalid_argument("transpose: " + std::to_string(w.size()) + " values for a " +
+                                std::to_string(rows) + " x " + std::to_string(cols) + " matrix");
+  std::vector<T> t(w.size());
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c)
+      t[static_cast<size_t>(c) * rows + r] = w[static_cast<size_t>(r) * cols + c];
+  return t;
+}
 
 }  // namespace evade

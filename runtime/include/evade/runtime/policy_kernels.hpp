@@ -12,9 +12,15 @@
 //  * panels: the outputs split into blocks of kPolicyPanelWidth (the last may be narrower), each
 //    block's weights stored input-major and contiguous, [in][width]. A block's accumulators stay
 //    in registers for the whole input loop and the weights stream from memory in order.
+// The panel form also takes int8 weights with one float scale per output (a quantized model,
+// quantized_weight.hpp): each step uses w = policy_dequantize(q, scale[j]), the weight the
+// reference evaluator runs on, so the bits are those of the float form over those weights.
 #pragma once
 
+#include <cstdint>
+
 #include "evade/runtime/fused_multiply_add.hpp"
+#include "evade/runtime/quantized_weight.hpp"
 #include "evade/runtime/strict_fp.hpp"
 
 // The loops are EVADE_ALWAYS_INLINE so that they take the instruction set of the function they
@@ -203,12 +209,23 @@ inline void policy_panel16_fma_cortex_m(const float* wp, const float* b, const f
 #define EVADE_CORTEX_M_FMA_PANEL 0
 #endif
 
-// One panel: Width outputs, weights wp [In][Width].
-template <int In, int Width, bool Relu, typename Step>
-EVADE_ALWAYS_INLINE inline void policy_dense_panel(const float* wp, const float* b, const float* x,
-                                                   float* y) noexcept {
+// A panel's weight j of an input row: a float as stored, or an int8 times its output's scale.
+EVADE_ALWAYS_INLINE inline float policy_panel_weight(const float* w, const float* /*scale*/,
+                                                     int j) noexcept {
+  return w[j];
+}
+EVADE_ALWAYS_INLINE inline float policy_panel_weight(const int8_t* w, const float* scale,
+                                                     int j) noexcept {
+  return policy_dequantize(w[j], scale[j]);
+}
+
+// One panel: Width outputs, weights wp [In][Width] (T = float, or int8_t with the panel's
+// scale[Width]; scale is unused for float).
+template <int In, int Width, bool Relu, typename Step, typename T>
+EVADE_ALWAYS_INLINE inline void policy_dense_panel(const T* wp, const float* scale, const float* b,
+                                                   const float* x, float* y) noexcept {
 #if EVADE_CORTEX_M_FMA_PANEL
-  if constexpr (Width == 16 && In > 0 && Step::kInstruction) {
+  if constexpr (Width == 16 && In > 0 && Step::kInstruction && sizeof(T) == sizeof(float)) {
     policy_panel16_fma_cortex_m(wp, b, x, y, In);
     if (Relu)
       for (int j = 0; j < Width; ++j) y[j] = policy_relu(y[j]);
@@ -219,51 +236,73 @@ EVADE_ALWAYS_INLINE inline void policy_dense_panel(const float* wp, const float*
   for (int j = 0; j < Width; ++j) acc[j] = b[j];
   for (int i = 0; i < In; ++i) {
     const float xi = x[i];
-    const float* w = wp + i * Width;
-    for (int j = 0; j < Width; ++j) acc[j] = Step::apply(acc[j], w[j], xi);
+    const T* w = wp + i * Width;
+    for (int j = 0; j < Width; ++j)
+      acc[j] = Step::apply(acc[j], policy_panel_weight(w, scale, j), xi);
   }
   for (int j = 0; j < Width; ++j) y[j] = Relu ? policy_relu(acc[j]) : acc[j];
 }
 
 // A whole layer in panel layout with the step Step: panel p holds outputs [p * Width, ...) as
-// [In][width] floats, panels one after the other (policy_panel_index gives the position).
-template <int In, int Out, bool Relu, int Width, typename Step>
-EVADE_ALWAYS_INLINE inline void policy_dense_panels_with(const float* w, const float* b,
-                                                         const float* x, float* y) noexcept {
+// [In][width] weights, panels one after the other (policy_panel_index gives the position); the
+// scales (int8 weights only) are in output order, scale[Out].
+template <int In, int Out, bool Relu, int Width, typename Step, typename T>
+EVADE_ALWAYS_INLINE inline void policy_dense_panels_with(const T* w, const float* scale,
+                                                         const float* b, const float* x,
+                                                         float* y) noexcept {
   static_assert(Width >= 1 && Width <= kPolicyMaxPanelWidth, "panel width out of range");
   constexpr int kFull = Out / Width;
   constexpr int kRest = Out % Width;
   for (int p = 0; p < kFull; ++p)
-    policy_dense_panel<In, Width, Relu, Step>(w + p * In * Width, b + p * Width, x, y + p * Width);
+    policy_dense_panel<In, Width, Relu, Step>(w + p * In * Width, scale ? scale + p * Width : scale,
+                                              b + p * Width, x, y + p * Width);
   if constexpr (kRest > 0)
-    policy_dense_panel<In, kRest, Relu, Step>(w + kFull * In * Width, b + kFull * Width, x,
-                                              y + kFull * Width);
+    policy_dense_panel<In, kRest, Relu, Step>(w + kFull * In * Width,
+                                              scale ? scale + kFull * Width : scale,
+                                              b + kFull * Width, x, y + kFull * Width);
 }
 
 #if EVADE_FMA_X86_DISPATCH
-template <int In, int Out, bool Relu, int Width>
-EVADE_FMA_X86_TARGET inline void policy_dense_panels_x86_fma(const float* w, const float* b,
-                                                             const float* x, float* y) noexcept {
-  policy_dense_panels_with<In, Out, Relu, Width, PolicyFmaX86Step>(w, b, x, y);
+template <int In, int Out, bool Relu, int Width, typename T>
+EVADE_FMA_X86_TARGET inline void policy_dense_panels_x86_fma(const T* w, const float* scale,
+                                                             const float* b, const float* x,
+                                                             float* y) noexcept {
+  policy_dense_panels_with<In, Out, Relu, Width, PolicyFmaX86Step>(w, scale, b, x, y);
 }
 #endif
 
-// The layer in the arithmetic A, panels of Width outputs (what generated code calls). With
-// `fma` on x86-64 built without -mfma, a target("fma") copy runs when the CPU has FMA.
-template <int In, int Out, bool Relu, PolicyArithmetic A = PolicyArithmetic::kStrict,
-          int Width = kPolicyPanelWidth>
-inline void policy_dense_panels(const float* w, const float* b, const float* x, float* y) noexcept {
+// The layer in the arithmetic A, panels of Width outputs, weights of type T (float, or int8_t
+// with scales). With `fma` on x86-64 built without -mfma, a target("fma") copy runs when the CPU
+// has FMA.
+template <int In, int Out, bool Relu, PolicyArithmetic A, int Width, typename T>
+inline void policy_dense_panels_of(const T* w, const float* scale, const float* b, const float* x,
+                                   float* y) noexcept {
   if constexpr (A == PolicyArithmetic::kStrict) {
-    policy_dense_panels_with<In, Out, Relu, Width, PolicyStrictStep>(w, b, x, y);
+    policy_dense_panels_with<In, Out, Relu, Width, PolicyStrictStep>(w, scale, b, x, y);
   } else {
 #if EVADE_FMA_X86_DISPATCH
     if (policy_cpu_has_fma()) {
-      policy_dense_panels_x86_fma<In, Out, Relu, Width>(w, b, x, y);
+      policy_dense_panels_x86_fma<In, Out, Relu, Width>(w, scale, b, x, y);
       return;
     }
 #endif
-    policy_dense_panels_with<In, Out, Relu, Width, PolicyFmaStep>(w, b, x, y);
+    policy_dense_panels_with<In, Out, Relu, Width, PolicyFmaStep>(w, scale, b, x, y);
   }
+}
+
+// What generated code calls: float weights w [In * Out] in panel layout ...
+template <int In, int Out, bool Relu, PolicyArithmetic A = PolicyArithmetic::kStrict,
+          int Width = kPolicyPanelWidth>
+inline void policy_dense_panels(const float* w, const float* b, const float* x, float* y) noexcept {
+  policy_dense_panels_of<In, Out, Relu, A, Width>(w, static_cast<const float*>(nullptr), b, x, y);
+}
+
+// ... or int8 weights q [In * Out] in the same layout with scale[Out] (a quantized model).
+template <int In, int Out, bool Relu, PolicyArithmetic A = PolicyArithmetic::kStrict,
+          int Width = kPolicyPanelWidth>
+inline void policy_dense_panels(const int8_t* q, const float* scale, const float* b, const float* x,
+                                float* y) noexcept {
+  policy_dense_panels_of<In, Out, Relu, A, Width>(q, scale, b, x, y);
 }
 
 // Position of W[j][i] (output j, input i) in a layer's panel layout of the given width.

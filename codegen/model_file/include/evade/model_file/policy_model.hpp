@@ -27,8 +27,22 @@
 // spec::kActionScale, activation relu, benchmark_version spec::kBenchmarkVersion, obs_norm_eps
 // 1e-8 and obs_clip 10 (VecNormalize defaults), no config, commit or hash. Keys it does have are
 // checked as for an evade file. Unknown metadata keys are ignored; unknown tensors are refused.
+//
+// Quantized models (int8 weights, docs/arithmetic.md "int8 weights"): the weights the controller
+// uses, latent_pi.{2k}.weight and mu.weight, may be stored as I8 with a scale tensor each:
+//   NAME (e.g. latent_pi.0.weight) I8 [out, in], every element in [-127, 127] (symmetric: -128 is
+//                                  refused)
+//   NAME_scale                     F32 [out], one per output row, every element finite and > 0
+// and the network's weight is W[j][i] = policy_dequantize(q[j][i], scale[j]) = float(q) * scale[j]
+// rounded once (runtime quantized_weight.hpp); those products must be finite. Either all of these
+// weights are I8 or none is; I8 is refused for every other tensor (biases, log_std.weight,
+// obs_rms stay float), and so is a _scale tensor without an I8 weight, an I8 weight without its
+// _scale, or a _scale of the wrong shape. Every refusal names the tensor and element, e.g.
+// "tensor 'latent_pi.0.weight_scale'[3]". `evade-model quantize` writes such a file from a float
+// one (quantize_policy.hpp). The content hash covers the data region as stored (1 byte per I8).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -60,6 +74,13 @@ constexpr const char* kObsNormEps = "obs_norm_eps";
 constexpr const char* kObsClip = "obs_clip";
 }  // namespace policy_key
 
+// A quantized weight matrix as stored: q row-major [out][in] like the float matrix, one scale
+// per row (output).
+struct QuantizedMatrix {
+  std::vector<int8_t> q;
+  std::vector<float> scale;
+};
+
 struct PolicyModel {
   std::string layout_name = "paper";  // a name in kObsLayouts
   int obs_dim = kPaperObsDim;
@@ -71,6 +92,14 @@ struct PolicyModel {
   std::vector<std::vector<float>> biases;
   std::vector<float> mu_w, mu_b;            // [act_dim][hidden.back()], [act_dim]
   std::vector<float> log_std_w, log_std_b;  // same shapes; unused by the deterministic controller
+
+  // A quantized model (int8 weights): quantized_hidden[k] and quantized_mu are what the file
+  // stores, and weights[k] and mu_w hold the effective weights policy_dequantize(q, scale[row])
+  // that everything else (reference evaluator, golden vectors, evade eval) uses. The writer refuses
+  // a model whose float weights are not exactly those products.
+  bool quantized = false;
+  std::vector<QuantizedMatrix> quantized_hidden;  // [hidden.size()]
+  QuantizedMatrix quantized_mu;
 
   bool has_obs_norm = false;
   std::vector<float> obs_mean, obs_var;  // [obs_dim] each, when has_obs_norm

@@ -10,15 +10,20 @@
 // Reading is strict, as the official reader is: the tensors must tile the data region exactly (no
 // gaps, no overlaps, nothing after the last one). Values are held as float32: F32 is read as is;
 // F64, F16 and BF16 (which PyTorch/SB3 users may save) are converted to float32 on read (F16/BF16
-// exactly, F64 rounded to nearest, beyond float range to +-inf). Other dtypes (integers, BOOL, F8)
-// are refused with a message naming the tensor and dtype. Every problem is a ModelFileError; no
-// input makes the reader crash or read out of bounds.
+// exactly, F64 rounded to nearest, beyond float range to +-inf). Other dtypes (integers but I8,
+// BOOL, F8) are refused with a message naming the tensor and dtype. Every problem is a
+// ModelFileError; no input makes the reader crash or read out of bounds.
 //
 // Writing is deterministic and matches the official writer byte for byte (for float32 tensors;
 // the official writer leaves the order of metadata keys unspecified, ours sorts them): compact
 // JSON with "__metadata__" first, then the tensors sorted by name with keys in the order
 // dtype, shape, data_offsets; header padded with spaces to a multiple of 8 bytes so the data
 // region starts 8-byte aligned; the tensors' float32 data packed in the same name order.
+//
+// I8 (int8, two's complement) is read too, for the weights of a quantized policy
+// (policy_model.hpp); its values are held as the floats they equal, and a tensor whose stored_dtype
+// is "I8" is written as I8 (its values must be integers in [-128, 127]); every other tensor is
+// written as F32.
 #pragma once
 
 #include <cstddef>
@@ -43,7 +48,8 @@ struct Tensor {
   std::string name;
   std::vector<int64_t> shape;  // empty for a scalar
   std::vector<float> values;   // row-major, product(shape) values
-  // Where the tensor came from, for messages only (serialization always writes F32):
+  // Where the tensor came from: the dtype names it in messages and, if "I8", makes serialization
+  // write I8 (any other dtype is written as F32).
   std::string stored_dtype = "F32";  // dtype in the file it was parsed from
   uint64_t file_offset = 0;          // file offset of its first data byte; 0 if built in memory
 };
@@ -64,8 +70,9 @@ SafetensorsFile read_safetensors(const std::string& path);
 // The file image described above. Throws ModelFileError if the tensors are inconsistent
 // (shape vs value count, negative dims, empty or duplicate names, invalid UTF-8).
 std::vector<uint8_t> serialize_safetensors(const SafetensorsFile& file);
-// The data region alone: every tensor's values as float32 little-endian, tensors in ascending
-// bytewise name order, nothing in between. It is what content hashes are computed over.
+// The data region alone: every tensor's values as float32 little-endian (I8 tensors: one byte
+// each), tensors in ascending bytewise name order, nothing in between. It is what content hashes
+// are computed over.
 std::vector<uint8_t> serialize_tensor_data(const std::vector<Tensor>& tensors);
 // Serializes, writes a temporary file in path's directory, fsyncs it, renames it over path and
 // fsyncs the directory: readers see the old file or the complete new one, never a partial file.
