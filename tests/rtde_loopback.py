@@ -109,14 +109,20 @@ class Loopback:
 
 def lockstep(args, tmp):
     n = args.episodes
-    lb = Loopback(args, tmp, [], n, lockstep=True, dataset=args.dataset, seed=args.seed)
-    lb.start_ur()
+    # Both sides get the same supervisor obstacle watchdog (a camera's measurements are 40-73 ms
+    # old: at 0.06 s the supervisor acts on part of the cycles, so the outcomes depend on every
+    # measurement's stamp reaching the firmware as in the host SIL).
+    age = args.obstacle_age
+    lb = Loopback(args, tmp, ["--perception", args.perception], n, lockstep=True,
+                  dataset=args.dataset, seed=args.seed)
+    lb.start_ur(["--obstacle-age", age] if age else [])
     res = lb.finish(timeout=30 + 2 * n)
     check(res["ur"][0] == 0, f"evade-ur finished (exit {res['ur'][0]}: {res['ur'][1].strip()[-200:]})")
     check(res["sim"][0] == 0, f"evade-ursim ran {n} episodes (exit {res['sim'][0]})")
     ref = os.path.join(tmp, "eval.json")
     subprocess.run([os.path.join(args.bin, "evade"), "eval", "--controller",
-                    f"firmware:{os.path.join(args.source, MODEL)},{os.path.join(args.source, APF)}",
+                    f"firmware:{os.path.join(args.source, MODEL)},{os.path.join(args.source, APF)}"
+                    + (f",obstacle_age={age}" if age else ""), "--perception", args.perception,
                     "--dataset", args.dataset, "--seed-base", str(args.seed), "--seeds", "1",
                     "--episodes", str(n), "--threads", "1", "--json", ref],
                    check=True, stdout=subprocess.DEVNULL)
@@ -132,8 +138,8 @@ def lockstep(args, tmp):
     outcomes = {}
     for x in a:
         outcomes[x["outcome"]] = outcomes.get(x["outcome"], 0) + 1
-    print(f"lockstep agreement: {same} of {n} episodes identical (outcome, steps, min clearance, "
-          f"return bit for bit); outcomes {outcomes}")
+    print(f"lockstep agreement ({args.perception} perception): {same} of {n} episodes identical "
+          f"(outcome, steps, min clearance, return bit for bit); outcomes {outcomes}")
     check(same == n, "every episode identical to the host SIL")
 
 
@@ -303,6 +309,10 @@ def main():
     ap.add_argument("--episodes", type=int, default=3)
     ap.add_argument("--seconds", type=float, default=4)
     ap.add_argument("--dataset", default="2d")
+    ap.add_argument("--perception", default="ideal",
+                    help="lockstep: evade-ursim's perception profile (evade eval --perception)")
+    ap.add_argument("--obstacle-age", default="",
+                    help="lockstep: the supervisor's obstacle watchdog [s] on both sides")
     ap.add_argument("--seed", type=int, default=1000000000)
     ap.add_argument("--verbose", action="store_true", help="evade-ursim's messages on stderr")
     ap.add_argument("--program", help="another URScript program (e.g. a slower watchdog)")

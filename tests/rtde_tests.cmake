@@ -43,4 +43,13 @@ if(EVADE_BUILD_TRAIN)
     set_tests_properties(rtde_loopback_${scenario} PROPERTIES TIMEOUT 90
       ENVIRONMENT "TEST_TMPDIR=${EVADE_TEST_TMPDIR}")
   endforeach()
+  # Lockstep under the camera profile: measurements sent as they arrive (late, 30 Hz, some lost),
+  # and a supervisor watchdog (0.07 s) that the camera's 40-73 ms ages trip on part of the cycles,
+  # so the episodes equal the host SIL's only if every stamp reaches the firmware as there.
+  add_test(NAME rtde_loopback_lockstep_camera
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/rtde_loopback.py
+            --bin ${CMAKE_BINARY_DIR}/bin --source ${PROJECT_SOURCE_DIR} lockstep
+            --episodes 10 --perception camera --obstacle-age 0.07)
+  set_tests_properties(rtde_loopback_lockstep_camera PROPERTIES TIMEOUT 90
+    ENVIRONMENT "TEST_TMPDIR=${EVADE_TEST_TMPDIR}")
 endif()

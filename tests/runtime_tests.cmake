@@ -1,5 +1,5 @@
 evade_add_test(test_runtime
-  SOURCES test_det_math.cpp test_kinematics.cpp test_splitmix64.cpp
+  SOURCES test_det_math.cpp test_kinematics.cpp test_splitmix64.cpp test_obstacle_stamp.cpp
   LIBS evade::runtime)
 find_package(Ceres QUIET)
 if(Ceres_FOUND)

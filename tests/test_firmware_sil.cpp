@@ -115,6 +115,7 @@ TEST(FirmwareSil, KeepsCycleStatisticsAndReasons) {
   in.obstacle_centre[0] = 0.9f;
   in.obstacle_centre[2] = 1.0f;
   in.obstacle_radius = 0.05f;
+  in.obstacle_new = 1;  // a fresh measurement every cycle (age 0), as ideal perception
   double qdot[6];
   for (int k = 0; k < 10; ++k) c.step(in, qdot);
   EXPECT_EQ(c.state().stats.cycles, 10u);

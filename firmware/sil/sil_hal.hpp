@@ -9,16 +9,20 @@
 
 #include "evade/firmware/hal.hpp"
 #include "evade/runtime/observation.hpp"
+#include "evade/runtime/obstacle_stamp.hpp"
 
 namespace evade {
 namespace firmware {
 
 class SilHal {
  public:
+  // Before an episode's first cycle.
+  void reset() { obstacle_stamper_.reset(); }
   // This cycle's inputs, observed at now_us.
   void set_inputs(const RawInputs& in, uint32_t now_us) {
     in_ = in;
     now_us_ = now_us;
+    obstacle_stamp_us_ = obstacle_stamper_.stamp_us(in, now_us);
   }
 
   uint32_t now_us() { return now_us_; }
@@ -37,8 +41,8 @@ class SilHal {
   void read_obstacle(ObstacleSample* s) {
     for (int a = 0; a < 3; ++a) s->centre[a] = in_.obstacle_centre[a];
     s->radius = in_.obstacle_radius;
-    // Captured obstacle_age ago (0 under ideal perception: fresh every cycle).
-    s->stamp_us = now_us_ - static_cast<uint32_t>(in_.obstacle_age * 1e6f + 0.5f);
+    // Captured obstacle_age ago when it arrived (ideal perception: fresh every cycle).
+    s->stamp_us = obstacle_stamp_us_;
   }
   void write_command(const float qdot[ur5e::kNumJoints]) {
     for (int j = 0; j < ur5e::kNumJoints; ++j) command_[j] = qdot[j];
@@ -49,6 +53,8 @@ class SilHal {
  private:
   RawInputs in_ = {};
   uint32_t now_us_ = 0;
+  ObstacleStamper obstacle_stamper_;
+  uint32_t obstacle_stamp_us_ = 0;
   float command_[ur5e::kNumJoints] = {};
 };
 

@@ -69,6 +69,7 @@ ApfSupervisedController::ApfSupervisedController(std::unique_ptr<Controller> pri
 void ApfSupervisedController::reset() {
   primary_->reset();
   supervisor_reset(&state_, config_);
+  obstacle_stamper_.reset();
   cycle_ = 0;
 }
 
@@ -87,8 +88,8 @@ void ApfSupervisedController::step(const RawInputs& in, double qdot_cmd[ur5e::kN
   si.raw = in;
   si.now_us = cycle_ * 10000u;  // simulated 100 Hz clock; the inputs are this cycle's
   si.joint_stamp_us = si.now_us;
-  // Captured obstacle_age ago (perception profile; 0 under ideal).
-  si.obstacle_stamp_us = si.now_us - static_cast<uint32_t>(in.obstacle_age * 1e6f + 0.5f);
+  // Captured obstacle_age ago when it arrived (perception profile; 0 under ideal), as the SIL HAL.
+  si.obstacle_stamp_us = obstacle_stamper_.stamp_us(in, si.now_us);
   if (faults_) {  // the injector's clock: stale faults hold a stamp
     si.now_us = faults_->stamps().now_us;
     si.joint_stamp_us = faults_->stamps().joint_us;

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "controllers/controller.hpp"
+#include "evade/runtime/obstacle_stamp.hpp"
 #include "evade/runtime/supervisor.hpp"
 
 namespace evade {
@@ -52,6 +53,7 @@ class ApfSupervisedController : public Controller {
   std::shared_ptr<SupervisorUsage> usage_;
   SupervisorOutput last_ = {};
   uint32_t cycle_ = 0;
+  ObstacleStamper obstacle_stamper_;  // the obstacle's capture stamp, as the SIL HAL's
   FaultInjector* faults_ = nullptr;
 };
 

@@ -18,6 +18,7 @@ FirmwareController::FirmwareController(const firmware::FirmwareConfig& config)
 
 void FirmwareController::reset() {
   firmware::firmware_reset(config_, state_.get());
+  hal_.reset();
   cycle_ = 0;
 }
 
@@ -60,7 +61,7 @@ void check_compiled_model(const std::string& path) {
 
 }  // namespace
 
-bool make_firmware_factory(const std::string& spec, ControllerFactory* out) {
+bool parse_firmware_spec(const std::string& spec, firmware::FirmwareConfig* out) {
   const std::string kPrefix = "firmware:";
   if (spec.rfind(kPrefix, 0) != 0) return false;
   // The safety filter option (`filter` or `filter=FILE.json`, anywhere after MODEL,PARAMS) is the
@@ -108,6 +109,13 @@ bool make_firmware_factory(const std::string& spec, ControllerFactory* out) {
     config.filter.enabled = true;
     if (!filter_params.empty()) config.filter.config = load_safety_filter_param_file(filter_params);
   }
+  *out = config;
+  return true;
+}
+
+bool make_firmware_factory(const std::string& spec, ControllerFactory* out) {
+  firmware::FirmwareConfig config;
+  if (!parse_firmware_spec(spec, &config)) return false;
   *out = [config] { return std::make_unique<FirmwareController>(config); };
   return true;
 }

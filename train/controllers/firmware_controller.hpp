@@ -32,8 +32,12 @@ class FirmwareController : public Controller {
   uint32_t cycle_ = 0;
 };
 
-// Returns false if `spec` is not "firmware:..."; otherwise a factory, or std::invalid_argument
-// naming the part that is wrong (syntax, parameter file, a model other than the compiled one).
+// Returns false if `spec` is not "firmware:..."; otherwise its configuration, or
+// std::invalid_argument naming the part that is wrong (syntax, parameter file, a model other than
+// the compiled one). evade-ur configures the firmware on a robot with it.
+bool parse_firmware_spec(const std::string& spec, firmware::FirmwareConfig* out);
+
+// As parse_firmware_spec, with a factory of FirmwareControllers of that configuration.
 bool make_firmware_factory(const std::string& spec, ControllerFactory* out);
 
 // The firmware configuration for an APF parameter file, the clearance rule and the obstacle

@@ -97,12 +97,27 @@ EvalReport evaluate(const ControllerFactory& factory, const EvalOptions& options
   });
   report.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
+  for (size_t i = 0; i < report.episodes.size(); ++i) {
+    report.nonfinite_commands += nonfinite[i];
+    for (int k = 0; k < kNumFaultKinds; ++k) report.fault_cycles[k] += fault_cycles[i][k];
+  }
+  summarise_episodes(&report);
+  return report;
+}
+
+void summarise_episodes(EvalReport* report) {
+  const EvalOptions& options = report->options;
+  if (report->episodes.size() != static_cast<size_t>(options.seeds) * options.episodes)
+    throw std::invalid_argument("summarise_episodes: " + std::to_string(report->episodes.size()) +
+                                " episodes, expected seeds x episodes = " +
+                                std::to_string(options.seeds * options.episodes));
   long total_steps = 0;
+  report->seeds.clear();
   std::vector<double> success, collision, failure, length, moving, standstill;
   for (int s = 0; s < options.seeds; ++s) {
     SeedRates rates{options.seed_base + static_cast<uint64_t>(s), 0, 0, 0, 0, 0, 0};
     for (int e = 0; e < options.episodes; ++e) {
-      const EpisodeResult& r = report.episodes[s * options.episodes + e];
+      const EpisodeResult& r = report->episodes[s * options.episodes + e];
       rates.success += r.outcome == Outcome::kSuccess;
       rates.collision += is_collision(r.outcome);
       rates.collision_moving += is_collision(r.outcome) && r.contact.moving;
@@ -110,9 +125,6 @@ EvalReport evaluate(const ControllerFactory& factory, const EvalOptions& options
       rates.failure += is_failure(r.outcome);
       rates.episode_length += r.steps;
       total_steps += r.steps;
-      report.nonfinite_commands += nonfinite[s * options.episodes + e];
-      for (int k = 0; k < kNumFaultKinds; ++k)
-        report.fault_cycles[k] += fault_cycles[s * options.episodes + e][k];
     }
     const double n = options.episodes;
     rates.success *= 100.0 / n;
@@ -121,7 +133,7 @@ EvalReport evaluate(const ControllerFactory& factory, const EvalOptions& options
     rates.collision_standstill *= 100.0 / n;
     rates.failure *= 100.0 / n;
     rates.episode_length /= n;
-    report.seeds.push_back(rates);
+    report->seeds.push_back(rates);
     success.push_back(rates.success);
     collision.push_back(rates.collision);
     failure.push_back(rates.failure);
@@ -129,15 +141,14 @@ EvalReport evaluate(const ControllerFactory& factory, const EvalOptions& options
     moving.push_back(rates.collision_moving);
     standstill.push_back(rates.collision_standstill);
   }
-  report.success = mean_std(success);
-  report.collision = mean_std(collision);
-  report.failure = mean_std(failure);
-  report.episode_length = mean_std(length);
-  report.collision_moving = mean_std(moving);
-  report.collision_standstill = mean_std(standstill);
-  report.env_steps_per_s = report.wall_time_s > 0 ? total_steps / report.wall_time_s : 0.0;
-  report.total_cycles = total_steps;
-  return report;
+  report->success = mean_std(success);
+  report->collision = mean_std(collision);
+  report->failure = mean_std(failure);
+  report->episode_length = mean_std(length);
+  report->collision_moving = mean_std(moving);
+  report->collision_standstill = mean_std(standstill);
+  report->env_steps_per_s = report->wall_time_s > 0 ? total_steps / report->wall_time_s : 0.0;
+  report->total_cycles = total_steps;
 }
 
 std::string format_table(const EvalReport& report, const std::string& title) {

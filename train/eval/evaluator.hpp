@@ -75,6 +75,11 @@ struct EvalReport {
 EvalReport evaluate(const ControllerFactory& factory, const EvalOptions& options,
                     std::shared_ptr<const SimModel> model);
 
+// Fills the report's per-seed rates, summary, env_steps_per_s and total_cycles from its episodes
+// (options.seeds x options.episodes of them, seed-major; std::invalid_argument otherwise):
+// evaluate() does, and evade-ursim for the episodes a robot ran.
+void summarise_episodes(EvalReport* report);
+
 // The Table II block: success / collision / failure % (mean +- std) and mean episode length.
 std::string format_table(const EvalReport& report, const std::string& title);
 

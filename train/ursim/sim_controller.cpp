@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "evade/rtde/perception_packet.hpp"
+#include "evade/runtime/obstacle_stamp.hpp"
 #include "sim/task_sampler.hpp"
 
 namespace evade {
@@ -32,6 +33,12 @@ constexpr double kDoneLinger = 0.3;  // [s] the done flag streams this long befo
 // even under a zero command): below it the arm counts as standing still.
 constexpr double kStandstillSpeed = 4 * spec::kActionNoise * spec::kActionScale;
 
+EnvOptions env_options(const SimOptions& o) {
+  EnvOptions e;
+  e.perception = o.perception;
+  return e;
+}
+
 }  // namespace
 
 SimController::SimController(const SimOptions& options, std::shared_ptr<const SimModel> model)
@@ -40,7 +47,7 @@ SimController::SimController(const SimOptions& options, std::shared_ptr<const Si
       server_(rtde::RtdeServer::Options{options.listen, options.rtde_port, 500.0, {5, 11, 0, 0}}),
       script_(options.listen, options.script_port),
       perception_(rtde::udp_connect(options.perception_host, options.perception_port)),
-      env_(model, EnvOptions{}) {
+      env_(model, env_options(options)) {
   register_variables();
   publish_state();
 }
@@ -207,11 +214,18 @@ void SimController::step_episode(const double qdot[ur5e::kNumJoints]) {
 
 void SimController::send_perception() {
   const RawInputs& in = env_.inputs();
+  // A measurement is sent when it arrives (every step under ideal perception; slower, late or
+  // lost under a camera profile), and the one held at an episode's first step.
+  if (step_ > 0 && in.obstacle_new == 0) return;
   rtde::PerceptionPacket p;
   p.sequence = ++perception_seq_;
-  // Ideal perception: captured at this observation (the lead's perception profiles will add
-  // latency here). Lockstep stamps the episode's simulated time, free-running the wall clock.
-  p.capture_time_ns = o_.lockstep ? static_cast<uint64_t>(step_) * 10000000ull : realtime_ns();
+  // Captured obstacle_age before this observation, rounded to the microsecond as the host SIL's
+  // HAL stamps it (obstacle_stamp.hpp), on the episode's simulated clock in lockstep (may wrap
+  // below zero at the first step; evade-ur subtracts modulo 2^64) or the wall clock.
+  const uint32_t now_us = static_cast<uint32_t>(step_) * 10000u;
+  const uint32_t age_us = now_us - obstacle_capture_stamp_us(now_us, in.obstacle_age);
+  const uint64_t now_ns = o_.lockstep ? static_cast<uint64_t>(step_) * 10000000ull : realtime_ns();
+  p.capture_time_ns = now_ns - static_cast<uint64_t>(age_us) * 1000ull;
   for (int a = 0; a < 3; ++a) p.centre[a] = in.obstacle_centre[a];
   p.radius = in.obstacle_radius;
   uint8_t buf[rtde::kPerceptionPacketBytes];

@@ -1,7 +1,8 @@
 // SimController: evade-ursim's simulated UR controller. The benchmark environment (ReachEnv, the
 // episode generator of `evade eval`) behind an RTDE server, a secondary-interface listener that
 // runs the evade program (firmware/ur/evade_control.script, interpreted by its contract), and
-// the perception system sending each observation as a UDP perception packet.
+// the perception system sending each obstacle measurement of the episode's perception profile
+// (benchmark v2 item 4: ideal every step, a camera slower, late and lossy) as a UDP packet.
 //
 // Free-running: a 500 Hz controller cycle on the wall clock; every 5th cycle the environment
 // takes one 10 ms control step with the command registers (zero while the program holds,
@@ -34,6 +35,7 @@ struct SimOptions {
   Dataset dataset = Dataset::kCombined;
   uint64_t seed = spec::kEvalSeedBase;
   int episodes = 1;
+  PerceptionSpec perception;  // how the perception system measures the obstacle (default ideal)
   bool lockstep = false;
   std::string listen = "127.0.0.1";
   uint16_t rtde_port = 30004;

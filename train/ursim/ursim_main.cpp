@@ -20,37 +20,24 @@ namespace {
   std::exit(2);
 }
 
-// The `evade eval --json` layout (train/cli/cmd_eval.cpp): one seed, its episodes.
+// The `evade eval --json` layout (eval/eval_json.hpp): one seed, the episodes run, and the
+// simulated controller's own record under "ursim".
 nlohmann::json outcome_json(const evade::ursim::SimController& sim,
                             const evade::ursim::SimOptions& o, const std::string& controller) {
   using namespace evade;
-  const std::vector<EpisodeResult>& eps = sim.results();
-  double success = 0, collision = 0, moving = 0, failure = 0, length = 0;
-  for (const EpisodeResult& e : eps) {
-    success += e.outcome == Outcome::kSuccess;
-    collision += is_collision(e.outcome);
-    moving += is_collision(e.outcome) && e.contact.moving;
-    failure += is_failure(e.outcome);
-    length += e.steps;
-  }
-  const double n = eps.empty() ? 1.0 : static_cast<double>(eps.size());
-  auto ms = [](double v) { return nlohmann::json{{"mean", v}, {"std", 0.0}}; };
-  nlohmann::json j;
-  j["controller"] = controller;
-  j["dataset"] = dataset_name(o.dataset);
-  j["benchmark_version"] = spec::kBenchmarkVersion;
-  j["seed_base"] = o.seed;
+  EvalReport report;
+  report.options.dataset = o.dataset;
+  report.options.seed_base = o.seed;
+  report.options.seeds = 1;
+  report.options.episodes = static_cast<int>(sim.results().size());
+  report.options.threads = 1;
+  report.options.env.perception = o.perception;
+  report.episodes = sim.results();
+  report.wall_time_s = sim.wall_time_s();
+  if (!report.episodes.empty()) summarise_episodes(&report);
+  nlohmann::json j = eval_report_json(report, controller, EvalController{});
   j["episodes_per_seed"] = o.episodes;
-  j["episodes_completed"] = eps.size();
-  j["summary"] = {{"success", ms(100 * success / n)},
-                  {"collision", ms(100 * collision / n)},
-                  {"collision_moving", ms(100 * moving / n)},
-                  {"collision_standstill", ms(100 * (collision - moving) / n)},
-                  {"failure", ms(100 * failure / n)},
-                  {"episode_length", ms(length / n)}};
-  j["episodes"] = nlohmann::json::array();
-  for (const EpisodeResult& e : eps) j["episodes"].push_back(episode_json(e));  // as evade eval
-  j["wall_time_s"] = sim.wall_time_s();
+  j["episodes_completed"] = report.episodes.size();
   nlohmann::json stops = nlohmann::json::array();
   for (const evade::ursim::ProgramStop& s : sim.stops())
     stops.push_back({{"reason", s.reason},
@@ -58,7 +45,6 @@ nlohmann::json outcome_json(const evade::ursim::SimController& sim,
                      {"sim_to_standstill_s", s.sim_to_standstill},
                      {"episode", s.episode}});
   j["ursim"] = {{"lockstep", o.lockstep},
-                {"perception", "ideal"},
                 {"program_stops", stops},
                 {"refused_programs", sim.refused_programs()},
                 {"ticks", sim.timing().ticks},
@@ -83,7 +69,9 @@ int main(int argc, char** argv) {
   app.add_option("--dataset", dataset, "1d | 2d | 3d | combined (default combined)");
   app.add_option("--seed", seed, "Evaluation seed: episode k is evade eval's episode k of it");
   app.add_option("--episodes", o.episodes, "Episodes to run (default 1)");
-  app.add_option("--perception", perception, "Perception profile (only 'ideal' so far)");
+  app.add_option("--perception", perception,
+                 "Perception profile of benchmark v2: ideal | camera | degraded | k=v,... "
+                 "(default ideal; as evade eval --perception)");
   app.add_flag("--lockstep", o.lockstep, "Advance one control step per command (reproducible)");
   app.add_option("--rtde-port", rtde_port, "RTDE port (default 30004; 0: any free port)");
   app.add_option("--script-port", script_port, "Secondary interface port (default 30002; 0: any)");
@@ -106,10 +94,11 @@ int main(int argc, char** argv) {
   if (!evade::parse_dataset(dataset, &o.dataset))
     usage_error("--dataset: unknown dataset '" + dataset + "' (known: 1d, 2d, 3d, combined)");
   if (o.episodes < 1) usage_error("--episodes: must be >= 1, got " + std::to_string(o.episodes));
-  if (perception != "ideal")
-    usage_error("--perception: '" + perception +
-                "': only 'ideal' is available (the benchmark's perception profiles come with "
-                "train/sim/perception.hpp)");
+  try {
+    o.perception = evade::parse_perception(perception);
+  } catch (const std::invalid_argument& e) {
+    usage_error(std::string("--perception: ") + e.what());
+  }
   if (rtde_port < 0 || rtde_port > 65535) usage_error("--rtde-port: must be 0..65535");
   if (script_port < 0 || script_port > 65535) usage_error("--script-port: must be 0..65535");
   const size_t colon = perception_to.rfind(':');

@@ -6,10 +6,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "apf/apf_params_file.hpp"
-#include "controllers/apf_supervised_controller.hpp"
 #include "controllers/firmware_controller.hpp"
-#include "evade/codegen/safety_filter_params.hpp"
 #include "evade/ur/ur_run.hpp"
 
 namespace {
@@ -78,6 +75,11 @@ int main(int argc, char** argv) {
   run->add_option(
       "--obstacle-timeout", o.obstacle_timeout_s,
       "Controlled stop when the newest obstacle measurement is older [s] (default 0.2)");
+  double obstacle_age = 0;
+  run->add_option("--obstacle-age", obstacle_age,
+                  "The supervisor's limit on the obstacle measurement's age [s] (default 0.03, "
+                  "fresh-every-cycle perception; a camera needs latency + 3 frame periods, as "
+                  "`evade eval --perception` sets)");
   double state_timeout = 0.1;
   run->add_option("--state-timeout", state_timeout,
                   "The connection counts as lost after this long without a state package [s] "
@@ -98,6 +100,8 @@ int main(int argc, char** argv) {
   if (!(connect_timeout > 0 && connect_timeout <= 60)) usage_error("--connect-timeout: (0, 60] s");
   if (!(o.obstacle_timeout_s > 0 && o.obstacle_timeout_s <= 10))
     usage_error("--obstacle-timeout: (0, 10] s");
+  if (obstacle_age != 0 && !(obstacle_age >= 0.01 && obstacle_age <= o.obstacle_timeout_s))
+    usage_error("--obstacle-age: [0.01 s, --obstacle-timeout]");
   if (!(state_timeout >= 0.01 && state_timeout <= 10)) usage_error("--state-timeout: [0.01, 10] s");
   o.state_timeout_ms = static_cast<int>(state_timeout * 1000 + 0.5);
   if (latency != "on" && latency != "off")
@@ -110,18 +114,14 @@ int main(int argc, char** argv) {
   o.obstacle_port = parse_udp(obstacle);
   // The same checks and configuration as `evade eval --controller firmware:MODEL,APF[,filter=F]`:
   // a model other than the compiled one, or a bad parameter file, is refused here.
-  const std::string spec =
-      "firmware:" + model + "," + apf + (filter.empty() ? "" : ",filter=" + filter);
+  std::string spec = "firmware:" + model + "," + apf + (filter.empty() ? "" : ",filter=" + filter);
+  if (obstacle_age > 0) {
+    char age[40];
+    std::snprintf(age, sizeof age, ",obstacle_age=%.9g", obstacle_age);
+    spec += age;
+  }
   try {
-    evade::ControllerFactory factory;
-    evade::make_firmware_factory(spec, &factory);
-    evade::SupervisedSpec s;
-    evade::parse_supervised_spec("policy+apf:" + model + "," + apf, &s);
-    o.config = evade::firmware_config(s.apf_params, s.apf_clearance, s.apf_hold_cycles);
-    if (!filter.empty()) {
-      o.config.filter.enabled = true;
-      o.config.filter.config = evade::load_safety_filter_param_file(filter);
-    }
+    evade::parse_firmware_spec(spec, &o.config);
   } catch (const std::exception& e) {
     usage_error(std::string("--model/--apf/--filter: ") + e.what());
   }

@@ -65,8 +65,8 @@ constexpr const char* kInputs =
     "input_int_register_24,input_int_register_25,input_int_register_26";
 enum In { kQd0 = 0, kWatchdog = 6, kMode = 7, kStepEcho = 8 };
 
-constexpr double kCyclePeriod = 0.01;     // [s] 100 Hz firmware cycle
-constexpr uint32_t kDeadlineUs = 2000;    // command sent within one controller cycle (500 Hz)
+constexpr double kCyclePeriod = 0.01;   // [s] 100 Hz firmware cycle
+constexpr uint32_t kDeadlineUs = 2000;  // command sent within one controller cycle (500 Hz)
 
 // Cycle timing over the run (fixed-size: no allocation per cycle).
 struct CycleTiming {
@@ -354,8 +354,9 @@ class Run {
     const uint32_t now = lockstep ? static_cast<uint32_t>(step) * 10000u : arrival;
     double age_s;
     if (lockstep) {
-      age_s = std::max(
-          0.0, (static_cast<double>(step) * 1e7 - static_cast<double>(p.capture_time_ns)) * 1e-9);
+      // Modulo 2^64: a measurement held at step 0 was captured before the episode's clock began.
+      const uint64_t age_ns = static_cast<uint64_t>(step) * 10000000ull - p.capture_time_ns;
+      age_s = static_cast<int64_t>(age_ns) < 0 ? 0.0 : static_cast<double>(age_ns) * 1e-9;
     } else {
       const double capture_age =
           (static_cast<double>(clock_ns(CLOCK_REALTIME)) - static_cast<double>(p.capture_time_ns)) *
