@@ -24,6 +24,20 @@ add_test(NAME firmware_m7_stack
           --objdump ${EVADE_ARM_OBJDUMP} --root main --isr SysTick_Handler --isr Fault_Handler
           --limit 4096)
 
+# The Cortex-M4F image of the int8 policy (models/policy_int8.safetensors, fma/16, with its golden
+# vectors and check code) against the M4F goals: flash <= 256 KiB, static RAM < 16 KiB, worst-case
+# stack <= 4 KiB (issue 16; its golden bits are checked in QEMU by firmware_m7_policy_qemu).
+set(m4_int8 evade_fw_m4_policy_evade_m7_policy_int8_fma16.elf)
+add_test(NAME firmware_m4_int8_image
+  COMMAND ${CMAKE_COMMAND} -DSIZE=${EVADE_ARM_SIZE} -DNM=${EVADE_ARM_NM} -DOBJDUMP=${EVADE_ARM_OBJDUMP}
+          -DAPP=${m7}/${m4_int8} -DFLASH_LIMIT=262144 "-DLABEL=Cortex-M4F int8 policy image"
+          -P ${CMAKE_CURRENT_LIST_DIR}/firmware_m7_image.cmake)
+add_test(NAME firmware_m4_int8_stack
+  COMMAND ${EVADE_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/stack_usage.py
+          --ci-dir ${m7}/CMakeFiles/${m4_int8}.dir --ci-dir ${m7}/CMakeFiles/m4_board.dir
+          --elf ${m7}/${m4_int8} --objdump ${EVADE_ARM_OBJDUMP} --root main
+          --isr SysTick_Handler --isr Fault_Handler --limit 4096)
+
 # The no-heap link options must catch an allocation: this image must fail to link, for that reason.
 add_test(NAME firmware_m7_heap_canary
   COMMAND ${CMAKE_COMMAND} --build ${m7} --target evade_fw_m7_heap_canary.elf)

@@ -6,6 +6,14 @@
 #  * the strict arithmetic reached the machine code (docs/arithmetic.md): no fused multiply-add
 #    instruction (vfma/vfms/vfnma/vfnms) and no libm call (sqrtf: -fno-math-errno gives vsqrt)
 #   -DSIZE=... -DNM=... -DOBJDUMP=... -DAPP=app.elf -DIMAGES=a.elf,b.elf
+#   [-DFLASH_LIMIT=bytes (default 700 KiB) -DLABEL=text]: the same size check for another image
+#   (firmware_m4_int8_image: the Cortex-M4F int8 policy image against 256 KiB, IMAGES empty)
+if(NOT FLASH_LIMIT)
+  set(FLASH_LIMIT 716800)
+endif()
+if(NOT LABEL)
+  set(LABEL "application image")
+endif()
 # Runs a tool and returns its standard output; a failing tool fails the test, naming the command.
 function(tool_output out)
   execute_process(COMMAND ${ARGN} OUTPUT_VARIABLE text RESULT_VARIABLE rc)
@@ -32,11 +40,11 @@ foreach(s isr_vector text rodata ARM.exidx data bss)
 endforeach()
 math(EXPR flash "${isr_vector} + ${text} + ${rodata} + ${ARM_exidx} + ${data}")
 math(EXPR ram "${data} + ${bss}")
-message("application image: flash ${flash} bytes (.text ${text}, .rodata ${rodata}), RAM ${ram} bytes "
+message("${LABEL}: flash ${flash} bytes (.text ${text}, .rodata ${rodata}), RAM ${ram} bytes "
         "(.data ${data}, .bss ${bss})")
 set(failed "")
-if(flash GREATER_EQUAL 716800)
-  string(APPEND failed "flash ${flash} >= 700 KiB; ")
+if(flash GREATER FLASH_LIMIT)
+  string(APPEND failed "flash ${flash} > ${FLASH_LIMIT} bytes; ")
 endif()
 if(ram GREATER_EQUAL 16384)
   string(APPEND failed "RAM ${ram} >= 16 KiB; ")

@@ -34,6 +34,16 @@ foreach(variant "strict;16" "fma;16")
   list(APPEND EVADE_M7_POLICY_VARIANTS "${dir}:${name}")
   list(APPEND m7_policy_sources ${dir}/${name}.cpp ${dir}/${name}.hpp ${dir}/${name}_golden.hpp)
 endforeach()
+# The shipped model quantized (models/policy_int8.safetensors: int8 weights, per-output scales) in
+# the Cortex-M profile, fma/16: the policy image a Cortex-M4F with 256 KiB of flash runs (its
+# evade_fw_m4_ image is checked against the M4F goals by firmware_m4_int8_image).
+set(name evade_m7_policy_int8_fma16)
+evade_add_policy(TARGET ${name} MODEL ${PROJECT_SOURCE_DIR}/models/policy_int8.safetensors
+                 ARITHMETIC fma PANEL_WIDTH 16)
+set_target_properties(${name} PROPERTIES EXCLUDE_FROM_ALL ON)
+get_target_property(dir ${name} EVADE_POLICY_DIR)
+list(APPEND EVADE_M7_POLICY_VARIANTS "${dir}:${name}")
+list(APPEND m7_policy_sources ${dir}/${name}.cpp ${dir}/${name}.hpp ${dir}/${name}_golden.hpp)
 add_custom_target(evade_m7_policy_sources DEPENDS ${m7_policy_sources})
 # The M7 firmware images link the shipped model generated with panels of 16 (strict, so the same
 # bits as the host's evade_shipped_policy and its recorded SIL episode): 16 accumulators stay in
