@@ -115,7 +115,7 @@ def lockstep(args, tmp):
     age = args.obstacle_age
     lb = Loopback(args, tmp, ["--perception", args.perception], n, lockstep=True,
                   dataset=args.dataset, seed=args.seed)
-    lb.start_ur(["--obstacle-age", age] if age else [])
+    lb.start_ur((["--obstacle-age", age] if age else []) + args.ur_args.split())
     res = lb.finish(timeout=30 + 2 * n)
     check(res["ur"][0] == 0, f"evade-ur finished (exit {res['ur'][0]}: {res['ur'][1].strip()[-200:]})")
     check(res["sim"][0] == 0, f"evade-ursim ran {n} episodes (exit {res['sim'][0]})")

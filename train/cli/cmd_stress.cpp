@@ -54,16 +54,6 @@ std::vector<StressCell> grid() {
   return cells;
 }
 
-nlohmann::json rates_json(const EvalReport& r) {
-  auto ms = [](const MeanStd& m) { return nlohmann::json{{"mean", m.mean}, {"std", m.std}}; };
-  return {{"success", ms(r.success)},
-          {"collision", ms(r.collision)},
-          {"collision_moving", ms(r.collision_moving)},
-          {"collision_standstill", ms(r.collision_standstill)},
-          {"failure", ms(r.failure)},
-          {"nonfinite_commands", r.nonfinite_commands}};
-}
-
 nlohmann::json stress_json(const StressArgs& a, const EvalOptions& o,
                            const std::vector<StressCell>& cells, double wall_s) {
   nlohmann::json j;
@@ -75,13 +65,9 @@ nlohmann::json stress_json(const StressArgs& a, const EvalOptions& o,
   j["episodes_per_seed"] = o.episodes;
   j["cells"] = nlohmann::json::array();
   for (const StressCell& c : cells) {
-    const PerceptionSpec& p = c.report.options.env.perception;
-    nlohmann::json cell = rates_json(c.report);
-    cell["perception"] = {{"spec", p.text},
-                          {"rate_hz", p.lo.rate_hz},
-                          {"latency_s", p.lo.latency_s},
-                          {"noise_m", p.lo.noise_m},
-                          {"dropout", p.lo.dropout}};
+    nlohmann::json cell = summary_json(c.report);  // as evade eval's "summary"
+    cell["nonfinite_commands"] = c.report.nonfinite_commands;
+    cell["perception"] = perception_json(c.report.options.env.perception);
     cell["ranges"] = c.stress_ranges ? "stress" : "benchmark";
     if (c.stress_ranges)
       cell["stress_ranges"] = {{"speed_scale", c.report.options.ranges.speed_scale},

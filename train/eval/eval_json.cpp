@@ -29,9 +29,6 @@ nlohmann::json contact_report_json(const ContactReport& c) {
   return j;
 }
 
-namespace {
-
-// The profile as given and, per key, its value or [lo, hi] range.
 nlohmann::json perception_json(const PerceptionSpec& p) {
   auto key = [](double lo, double hi) {
     return lo == hi ? nlohmann::json(lo) : nlohmann::json::array({lo, hi});
@@ -43,8 +40,19 @@ nlohmann::json perception_json(const PerceptionSpec& p) {
           {"dropout", key(p.lo.dropout, p.hi.dropout)}};
 }
 
-nlohmann::json report_json(const EvalReport& r, const std::string& controller) {
+nlohmann::json summary_json(const EvalReport& r) {
   auto ms = [](const MeanStd& m) { return nlohmann::json{{"mean", m.mean}, {"std", m.std}}; };
+  return {{"success", ms(r.success)},
+          {"collision", ms(r.collision)},
+          {"collision_moving", ms(r.collision_moving)},
+          {"collision_standstill", ms(r.collision_standstill)},
+          {"failure", ms(r.failure)},
+          {"episode_length", ms(r.episode_length)}};
+}
+
+namespace {
+
+nlohmann::json report_json(const EvalReport& r, const std::string& controller) {
   nlohmann::json j;
   j["controller"] = controller;
   j["dataset"] = dataset_name(r.options.dataset);
@@ -55,12 +63,7 @@ nlohmann::json report_json(const EvalReport& r, const std::string& controller) {
   if (!r.options.ranges.is_benchmark())
     j["ranges"] = {{"speed_scale", r.options.ranges.speed_scale},
                    {"radius_max", r.options.ranges.radius_max}};
-  j["summary"] = {{"success", ms(r.success)},
-                  {"collision", ms(r.collision)},
-                  {"collision_moving", ms(r.collision_moving)},
-                  {"collision_standstill", ms(r.collision_standstill)},
-                  {"failure", ms(r.failure)},
-                  {"episode_length", ms(r.episode_length)}};
+  j["summary"] = summary_json(r);
   j["seeds"] = nlohmann::json::array();
   for (const SeedRates& s : r.seeds)
     j["seeds"].push_back({{"seed", s.seed},

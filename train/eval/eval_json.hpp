@@ -37,6 +37,12 @@ nlohmann::json episode_json(const EpisodeResult& episode);
 // Benchmark v2's contact report of one collision (the "contact" of an episode in the report).
 nlohmann::json contact_report_json(const ContactReport& contact);
 
+// The profile as given and, per key, its value or [lo, hi] range (the report's "perception").
+nlohmann::json perception_json(const PerceptionSpec& perception);
+
+// Mean and std over the seeds of every rate and the episode length (the report's "summary").
+nlohmann::json summary_json(const EvalReport& report);
+
 // The whole report (benchmark v2's contact reports included); `controller` is the spec it ran.
 nlohmann::json eval_report_json(const EvalReport& report, const std::string& controller,
                                 const EvalController& used);
