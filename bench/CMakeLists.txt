@@ -12,7 +12,7 @@ add_executable(evade-bench
 target_link_libraries(evade-bench PRIVATE evade::train benchmark::benchmark benchmark::benchmark_main)
 # BM_Policy*: the generated shipped policy against Eigen and naive loops on the same weights.
 target_link_libraries(evade-bench PRIVATE evade_shipped_policy evade_shipped_policy_filtered
-                                          evade_shipped_policy_fma)
+                                          evade_shipped_policy_fma evade_shipped_policy_int8)
 set_source_files_properties(bench_policy.cpp PROPERTIES COMPILE_DEFINITIONS
                             EVADE_BENCH_POLICY_MODEL="${CMAKE_SOURCE_DIR}/models/policy.safetensors")
 evade_warnings(evade-bench)

@@ -3,6 +3,8 @@
 //                       the strict arithmetic (evade_shipped_policy)
 //   BM_PolicyGenerated/fma  the same model generated with --arithmetic fma
 //                       (evade_shipped_policy_fma; docs/arithmetic.md)
+//   BM_PolicyGenerated/int8  the model quantized, models/policy_int8.safetensors: int8 weights
+//                       with per-output scales, strict (evade_shipped_policy_int8)
 //   BM_ControllerStep   the generated controller_step(): kinematics + observation + policy
 //   BM_ControllerStepFiltered  the same generated with --safety-filter
 //   (evade_shipped_policy_filtered):
@@ -29,6 +31,7 @@
 #include "evade_shipped_policy_filtered_golden.hpp"
 #include "evade_shipped_policy_fma.hpp"
 #include "evade_shipped_policy_golden.hpp"
+#include "evade_shipped_policy_int8.hpp"
 
 namespace {
 
@@ -72,6 +75,12 @@ static_assert(evade_shipped_policy_fma::kArithmetic == evade::PolicyArithmetic::
 BENCHMARK_CAPTURE(BM_PolicyGenerated, strict, static_cast<GeneratedPolicyFn>(&shipped::policy));
 BENCHMARK_CAPTURE(BM_PolicyGenerated, fma,
                   static_cast<GeneratedPolicyFn>(&evade_shipped_policy_fma::policy));
+static_assert(evade_shipped_policy_int8::kInt8Weights &&
+                  evade_shipped_policy_int8::kObsDim == kIn &&
+                  evade_shipped_policy_int8::kHidden0 == kH0,
+              "BM_PolicyGenerated/int8: the shipped model's shapes, int8 weights");
+BENCHMARK_CAPTURE(BM_PolicyGenerated, int8,
+                  static_cast<GeneratedPolicyFn>(&evade_shipped_policy_int8::policy));
 
 void BM_ControllerStep(benchmark::State& state) {
   auto s = std::make_unique<shipped::State>();

@@ -3,7 +3,7 @@
 
     scripts/bench_policy_ratios.py [--bench build/bin/evade-bench] [--cpu 0] [--repetitions 10]
 
-Runs BM_PolicyGenerated/* (strict, fma, ...) and BM_PolicyEigen in one process pinned to one CPU
+Runs BM_PolicyGenerated/* (strict, fma, int8) and BM_PolicyEigen in one process pinned to one CPU
 (taskset -c CPU) with --benchmark_enable_random_interleaving=true, so every repetition of every
 benchmark is spread over the same stretch of time and load, and prints each generated variant's
 CPU time and its ratio to Eigen: the ratio of the medians, and the range of the per-repetition
