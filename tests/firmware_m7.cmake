@@ -24,10 +24,10 @@ add_test(NAME firmware_m7_stack
           --objdump ${EVADE_ARM_OBJDUMP} --root main --isr SysTick_Handler --isr Fault_Handler
           --limit 4096)
 
-# The Cortex-M4F image of the int8 policy (models/policy_int8.safetensors, fma/16, with its golden
+# The Cortex-M4F image of the int8 policy (models/policy_int8.safetensors, fma/12, with its golden
 # vectors and check code) against the M4F goals: flash <= 256 KiB, static RAM < 16 KiB, worst-case
 # stack <= 4 KiB (issue 16; its golden bits are checked in QEMU by firmware_m7_policy_qemu).
-set(m4_int8 evade_fw_m4_policy_evade_m7_policy_int8_fma16.elf)
+set(m4_int8 evade_fw_m4_policy_evade_m7_policy_int8_fma12.elf)
 add_test(NAME firmware_m4_int8_image
   COMMAND ${CMAKE_COMMAND} -DSIZE=${EVADE_ARM_SIZE} -DNM=${EVADE_ARM_NM} -DOBJDUMP=${EVADE_ARM_OBJDUMP}
           -DAPP=${m7}/${m4_int8} -DFLASH_LIMIT=262144 "-DLABEL=Cortex-M4F int8 policy image"
@@ -61,7 +61,7 @@ if(EVADE_QEMU_ARM)
   foreach(variant ${EVADE_M7_POLICY_VARIANTS})
     string(REGEX REPLACE "^.*:" "" name "${variant}")
     list(APPEND policy_images ${m7}/evade_fw_m7_policy_${name}.elf)
-    if(name MATCHES "fma16$")
+    if(name MATCHES "fma[0-9]+$")  # as firmware/m7/CMakeLists.txt: the M4F images
       list(APPEND policy_images ${m7}/evade_fw_m4_policy_${name}.elf)
     endif()
   endforeach()

@@ -6,8 +6,8 @@
 #   evade_fw_m7_heap_canary.elf (not built by default) allocates: must FAIL to link
 #   evade_fw_m7_policy_NAME.elf  one generated policy alone (golden vectors, instructions per
 #                                controller_step), for each DIR:NAME of EVADE_M7_POLICY_VARIANTS
-#   evade_fw_m4_policy_NAME.elf  the fma/16 ones (float and int8) built for a Cortex-M4F, for
-#                                QEMU mps2-an386
+#   evade_fw_m4_policy_NAME.elf  the fma ones (float fma/16, int8 fma/12) built for a
+#                                Cortex-M4F, for QEMU mps2-an386
 cmake_minimum_required(VERSION 3.25)
 project(evade_firmware_m7 C CXX ASM)
 set(CMAKE_CXX_STANDARD 17)
@@ -91,14 +91,14 @@ endforeach()
 # The same policy images for a Cortex-M4F (FPv4-SP: single precision only, with vfma.f32), for
 # QEMU mps2-an386, which shares the AN500's memory map (hw/arm/mps2.c): the later -mcpu/-mfpu
 # override the toolchain file's. Float32 weights take 614 KB; the int8 one
-# (evade_m7_policy_int8_fma16) fits the M4F's 256 KiB of flash (firmware_m4_int8_image).
+# (evade_m7_policy_int8_fma12) fits the M4F's 256 KiB of flash (firmware_m4_int8_image).
 set(m4_flags -mcpu=cortex-m4 -mfpu=fpv4-sp-d16)
 add_library(m4_board OBJECT startup.S board.cpp semihosting.cpp)
 target_compile_options(m4_board PRIVATE ${m4_flags} $<$<COMPILE_LANGUAGE:CXX>:${warnings}>)
 foreach(variant ${policy_variants})
   string(REGEX REPLACE ":[^:]*$" "" dir "${variant}")
   string(REGEX REPLACE "^.*:" "" name "${variant}")
-  if(NOT name MATCHES "fma16$")  # the profile a Cortex-M4F would run
+  if(NOT name MATCHES "fma[0-9]+$")  # the fma profiles a Cortex-M4F would run (float, int8)
     continue()
   endif()
   set(image evade_fw_m4_policy_${name}.elf)

@@ -35,11 +35,13 @@ foreach(variant "strict;16" "fma;16")
   list(APPEND m7_policy_sources ${dir}/${name}.cpp ${dir}/${name}.hpp ${dir}/${name}_golden.hpp)
 endforeach()
 # The shipped model quantized (models/policy_int8.safetensors: int8 weights, per-output scales) in
-# the Cortex-M profile, fma/16: the policy image a Cortex-M4F with 256 KiB of flash runs (its
-# evade_fw_m4_ image is checked against the M4F goals by firmware_m4_int8_image).
-set(name evade_m7_policy_int8_fma16)
+# fma with panels of 12: the policy image a Cortex-M4F with 256 KiB of flash runs (its evade_fw_m4_
+# image is checked against the M4F goals by firmware_m4_int8_image). 12 outputs leave registers for
+# the scales and the dequantized weights: 806k instructions per controller_step against 967k with
+# panels of 16, 830k with 8 (M4F, QEMU; docs/firmware.md).
+set(name evade_m7_policy_int8_fma12)
 evade_add_policy(TARGET ${name} MODEL ${PROJECT_SOURCE_DIR}/models/policy_int8.safetensors
-                 ARITHMETIC fma PANEL_WIDTH 16)
+                 ARITHMETIC fma PANEL_WIDTH 12)
 set_target_properties(${name} PROPERTIES EXCLUDE_FROM_ALL ON)
 get_target_property(dir ${name} EVADE_POLICY_DIR)
 list(APPEND EVADE_M7_POLICY_VARIANTS "${dir}:${name}")
