@@ -2,8 +2,10 @@
 // generated controller_step's bits, refuses unusable files clearly, and runs in the evaluator.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <random>
 #include <stdexcept>
@@ -83,6 +85,53 @@ TEST(PolicyController, FmaOptionMatchesTheGeneratedFmaControllerStep) {
                                             evade_shipped_policy::reset,
                                             evade_shipped_policy::controller_step),
             0);
+}
+
+// One bad sample must not disable the policy: a NaN joint angle gives NaN commands for that
+// cycle only (the previous action is remembered as 0, not NaN); a NaN obstacle centre for as long
+// as it is in the velocity window. Reference evaluator and generated code alike.
+TEST(PolicyController, RecoversFromOneNonFiniteSample) {
+  const evade::ControllerFactory factory = evade::make_controller_factory("policy:" + kShipped);
+  std::unique_ptr<evade::Controller> controller = factory();
+  auto state = std::make_unique<evade_shipped_policy::State>();
+  for (int bad_field = 0; bad_field < 2; ++bad_field) {
+    controller->reset();
+    evade_shipped_policy::reset(state.get());
+    evade::RawInputs in{};
+    const float q[6] = {2.54f, -1.57f, 1.57f, -1.57f, -1.57f, 0.0f};
+    for (int j = 0; j < 6; ++j) in.q[j] = q[j];
+    in.target[0] = 0.5f;
+    in.target[2] = 0.4f;
+    in.obstacle_centre[0] = 0.9f;
+    in.obstacle_centre[2] = 1.0f;
+    in.obstacle_radius = 0.05f;
+    in.obstacle_new = 1;
+    int non_finite_cycles = 0;
+    for (int k = 0; k < 40; ++k) {
+      evade::RawInputs now = in;
+      if (k == 10 && bad_field == 0) now.q[2] = std::numeric_limits<float>::quiet_NaN();
+      if (k == 10 && bad_field == 1)
+        now.obstacle_centre[1] = std::numeric_limits<float>::quiet_NaN();
+      double qdot[6];
+      float generated[6];
+      controller->step(now, qdot);
+      evade_shipped_policy::controller_step(now, state.get(), generated);
+      bool finite = true;
+      for (int j = 0; j < 6; ++j) {
+        finite = finite && std::isfinite(qdot[j]);
+        EXPECT_EQ(
+            std::memcmp(&generated[j],
+                        &dynamic_cast<evade::PolicyController*>(controller.get())->last_qdot()[j],
+                        sizeof(float)),
+            0);
+      }
+      if (!finite) {
+        ++non_finite_cycles;
+        EXPECT_GE(k, 10);
+      }
+    }
+    EXPECT_EQ(non_finite_cycles, bad_field == 0 ? 1 : evade::kVelocityWindow) << bad_field;
+  }
 }
 
 // `evade eval --controller policy+filter:MODEL,models/safety_filter.json` (FilterController

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "evade/runtime/finite.hpp"
 #include "evade/runtime/kinematics.hpp"
 #include "evade/runtime/observation_layout.hpp"
 #include "evade/runtime/strict_fp.hpp"
@@ -65,9 +66,12 @@ inline void obs_state_reset(ObsState* s) {
   for (int j = 0; j < kActionDim; ++j) s->prev_action[j] = 0.0f;
 }
 
-// Remembers the action the controller sent (call once per cycle, after the policy).
+// Remembers the action the controller sent (call once per cycle, after the policy). A non-finite
+// entry (the policy's answer to a non-finite input, which the supervisor or filter replaced) is
+// remembered as 0, the value after reset: kept as NaN, it would make every later observation NaN
+// and the policy would never recover from one bad sample.
 inline void obs_state_record_action(ObsState* s, const float action[kActionDim]) {
-  for (int j = 0; j < kActionDim; ++j) s->prev_action[j] = action[j];
+  for (int j = 0; j < kActionDim; ++j) s->prev_action[j] = is_finite(action[j]) ? action[j] : 0.0f;
 }
 
 // Pushes the observed centre and returns the velocity estimate. Until the window is full the

@@ -45,6 +45,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "evade/runtime/finite.hpp"
 #include "evade/runtime/geometry.hpp"
 #include "evade/runtime/kinematics.hpp"
 #include "evade/runtime/observation.hpp"
@@ -136,7 +137,7 @@ struct SafetyFilterOutput {
 namespace safety_filter_detail {
 
 inline bool finite(float x) {
-  return x == x && x - x == 0.0f;
+  return is_finite(x);
 }
 
 inline float clip(float x, float lo, float hi) {

@@ -26,6 +26,7 @@
 
 #include "evade/runtime/apf.hpp"
 #include "evade/runtime/benchmark_spec.hpp"
+#include "evade/runtime/finite.hpp"
 #include "evade/runtime/observation.hpp"
 #include "evade/runtime/robot_geometry.hpp"
 #include "evade/runtime/strict_fp.hpp"
@@ -183,7 +184,7 @@ struct SupervisorOutput {
 namespace supervisor_detail {
 
 inline bool finite(float x) {
-  return x == x && x - x == 0.0f;
+  return is_finite(x);
 }  // false for NaN and +-Inf
 
 // now - stamp in wrap-around uint32 arithmetic; a stamp from the future reads as a huge age.
