@@ -7,6 +7,8 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -146,6 +148,35 @@ TEST(CodegenInt8, ShippedInt8PolicyIsSmallAndDiffersFromTheFloatOne) {
   }
   EXPECT_GT(same_obs, q8::kNumPolicyCases / 2);
   EXPECT_GT(differ, same_obs * kActDim / 2) << differ << " of " << same_obs * kActDim;
+}
+
+// evade-codegen on a quantized file the reader refuses: exit 2, the field named, no file written.
+TEST(CodegenInt8, CliRefusesBadQuantizedFiles) {
+  codegen_test::ScratchDir dir;
+  const std::string tool = std::string(EVADE_BIN_DIR) + "/evade-codegen";
+  const evade::PolicyModel model =
+      evade::quantize_policy(evade::make_random_policy("paper", {8, 4}, 3, true));
+  const auto refused = [&](const std::string& tensor, size_t index, float value,
+                           const std::string& expected) {
+    evade::SafetensorsFile file = evade::policy_to_safetensors(model);
+    file.metadata.erase("content_hash");
+    for (evade::Tensor& t : file.tensors)
+      if (t.name == tensor) t.values.at(index) = value;
+    const std::string path = dir.file("bad.safetensors");
+    codegen_test::write_bytes(path, codegen_test::bytes_of(file));
+    std::filesystem::create_directories(dir.file("out"));
+    const codegen_test::RunResult r = codegen_test::run(
+        tool + " " + path + " --name p --out " + dir.file("out"), dir.file("log.txt"));
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("evade-codegen: error: "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
+    EXPECT_TRUE(dir.entries("out").empty());
+  };
+  refused("latent_pi.0.weight_scale", 3, 0.0f, "tensor 'latent_pi.0.weight_scale'[3]: is 0;");
+  refused("mu.weight_scale", 1, -1.0f, "tensor 'mu.weight_scale'[1]: is -1;");
+  refused("latent_pi.2.weight_scale", 0, std::numeric_limits<float>::quiet_NaN(),
+          "tensor 'latent_pi.2.weight_scale'[0]: is NaN;");
+  refused("latent_pi.0.weight", 5, -128.0f, "tensor 'latent_pi.0.weight'[0][5]: is -128;");
 }
 
 }  // namespace
