@@ -38,6 +38,20 @@ add_test(NAME firmware_m4_int8_stack
           --elf ${m7}/${m4_int8} --objdump ${EVADE_ARM_OBJDUMP} --root main
           --isr SysTick_Handler --isr Fault_Handler --limit 4096)
 
+# The application (firmware, supervisor, board HAL) built for the M4F with that int8 policy:
+# the same goals for the whole image (firmware/m7/CMakeLists.txt, evade_fw_m4_app_int8.elf).
+add_test(NAME firmware_m4_int8_app_image
+  COMMAND ${CMAKE_COMMAND} -DSIZE=${EVADE_ARM_SIZE} -DNM=${EVADE_ARM_NM} -DOBJDUMP=${EVADE_ARM_OBJDUMP}
+          -DAPP=${m7}/evade_fw_m4_app_int8.elf -DFLASH_LIMIT=262144
+          "-DLABEL=Cortex-M4F application image, int8 policy"
+          -P ${CMAKE_CURRENT_LIST_DIR}/firmware_m7_image.cmake)
+add_test(NAME firmware_m4_int8_app_stack
+  COMMAND ${EVADE_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/stack_usage.py
+          --ci-dir ${m7}/CMakeFiles/evade_fw_m4_app_int8.elf.dir
+          --ci-dir ${m7}/CMakeFiles/m4_firmware_int8.dir --ci-dir ${m7}/CMakeFiles/m4_board.dir
+          --elf ${m7}/evade_fw_m4_app_int8.elf --objdump ${EVADE_ARM_OBJDUMP} --root main
+          --isr SysTick_Handler --isr Fault_Handler --limit 4096)
+
 # The no-heap link options must catch an allocation: this image must fail to link, for that reason.
 add_test(NAME firmware_m7_heap_canary
   COMMAND ${CMAKE_COMMAND} --build ${m7} --target evade_fw_m7_heap_canary.elf)

@@ -112,4 +112,35 @@ foreach(variant ${policy_variants})
                       ${no_heap_link_options})
   set_target_properties(${image} PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
 endforeach()
+# The application (app_main.cpp: firmware, supervisor, board HAL) for a Cortex-M4F with the int8
+# policy variant (evade_m7_policy_int8_fma12): its flash, RAM and stack against the M4F goals
+# (firmware_m4_int8_app_image, firmware_m4_int8_app_stack). Built and measured only: its policy
+# is the int8 one, so the M7's recorded host episode does not apply to it.
+set(int8_dir "")
+foreach(variant ${policy_variants})
+  if(variant MATCHES "^(.*):(evade_m7_policy_int8_fma[0-9]+)$")
+    set(int8_dir "${CMAKE_MATCH_1}")
+    set(int8_name "${CMAKE_MATCH_2}")
+  endif()
+endforeach()
+if(int8_dir)
+  add_library(m4_firmware_int8 OBJECT ${fw}/src/firmware.cpp ${int8_dir}/${int8_name}.cpp
+                                      ${fw}/replay/recording_config.cpp)
+  target_include_directories(m4_firmware_int8 PUBLIC ${EVADE_SOURCE_DIR}/runtime/include
+                             ${fw}/include ${int8_dir} ${fw}/replay ${EVADE_RECORDING_DIR})
+  target_compile_definitions(m4_firmware_int8 PUBLIC
+    EVADE_FIRMWARE_POLICY_NS=${int8_name}
+    "EVADE_FIRMWARE_POLICY_HEADER=\"${int8_name}.hpp\""
+    "EVADE_FIRMWARE_POLICY_GOLDEN_HEADER=\"${int8_name}_golden.hpp\"")
+  target_compile_options(m4_firmware_int8 PRIVATE ${m4_flags} ${warnings})
+  add_executable(evade_fw_m4_app_int8.elf app_main.cpp $<TARGET_OBJECTS:m4_firmware_int8>
+                                          $<TARGET_OBJECTS:m4_board>)
+  target_include_directories(evade_fw_m4_app_int8.elf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(evade_fw_m4_app_int8.elf PRIVATE m4_firmware_int8)
+  target_compile_options(evade_fw_m4_app_int8.elf PRIVATE ${m4_flags} ${warnings})
+  target_link_options(evade_fw_m4_app_int8.elf PRIVATE ${m4_flags}
+                      -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld ${no_heap_link_options})
+  set_target_properties(evade_fw_m4_app_int8.elf PROPERTIES
+                        LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
+endif()
 set_target_properties(evade_fw_m7_heap_canary.elf PROPERTIES EXCLUDE_FROM_ALL ON)
