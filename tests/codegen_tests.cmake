@@ -50,7 +50,7 @@ if(EVADE_BUILD_TRAIN)
   evade_add_test(test_policy_train
     SOURCES test_policy_vs_eigen.cpp test_policy_controller.cpp
     LIBS evade::train evade_shipped_policy evade_shipped_policy_filtered evade_shipped_policy_fma
-         codegen_test_rich)
+         evade_shipped_policy_int8 codegen_test_rich)
   target_compile_definitions(test_policy_train PRIVATE EVADE_TEST_RICH_MODEL="${EVADE_TEST_RICH_MODEL}")
   add_dependencies(test_policy_train evade)
 endif()

@@ -13,6 +13,7 @@
 #include "controllers/firmware_controller.hpp"
 #include "evade_cli_test_util.hpp"
 #include "eval/evaluator.hpp"
+#include "quiet_scene_inputs.hpp"
 #include "sim/sim_model.hpp"
 
 namespace {
@@ -107,15 +108,7 @@ TEST(FirmwareSil, FilterOptionErrors) {
 
 TEST(FirmwareSil, KeepsCycleStatisticsAndReasons) {
   FirmwareController c(firmware_config(kApf, -1.0f, 10));
-  RawInputs in = {};
-  const float q[6] = {2.54f, -1.57f, 1.57f, -1.57f, -1.57f, 0.0f};
-  for (int j = 0; j < 6; ++j) in.q[j] = q[j];
-  in.target[0] = 0.5f;
-  in.target[2] = 0.4f;
-  in.obstacle_centre[0] = 0.9f;
-  in.obstacle_centre[2] = 1.0f;
-  in.obstacle_radius = 0.05f;
-  in.obstacle_new = 1;  // a fresh measurement every cycle (age 0), as ideal perception
+  const RawInputs in = evade_test::quiet_scene_inputs();
   double qdot[6];
   for (int k = 0; k < 10; ++k) c.step(in, qdot);
   EXPECT_EQ(c.state().stats.cycles, 10u);

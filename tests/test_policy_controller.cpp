@@ -19,6 +19,8 @@
 #include "evade_shipped_policy.hpp"
 #include "evade_shipped_policy_filtered.hpp"
 #include "evade_shipped_policy_fma.hpp"
+#include "evade_shipped_policy_int8.hpp"
+#include "quiet_scene_inputs.hpp"
 
 namespace {
 
@@ -87,6 +89,18 @@ TEST(PolicyController, FmaOptionMatchesTheGeneratedFmaControllerStep) {
             0);
 }
 
+// `evade eval --controller policy:models/policy_int8.safetensors` = the generated int8 code (int8
+// tables and scales, dequantized in the kernel) bit for bit, and not the float model's code.
+TEST(PolicyController, Int8ModelMatchesTheGeneratedInt8ControllerStep) {
+  const std::string int8 = EVADE_SOURCE_DIR "/models/policy_int8.safetensors";
+  EXPECT_EQ(cycles_differing_from_generated("policy:" + int8, evade_shipped_policy_int8::reset,
+                                            evade_shipped_policy_int8::controller_step),
+            0);
+  EXPECT_GT(cycles_differing_from_generated("policy:" + int8, evade_shipped_policy::reset,
+                                            evade_shipped_policy::controller_step),
+            0);
+}
+
 // One bad sample must not disable the policy: a NaN joint angle gives NaN commands for that
 // cycle only (the previous action is remembered as 0, not NaN); a NaN obstacle centre for as long
 // as it is in the velocity window. Reference evaluator and generated code alike.
@@ -97,15 +111,7 @@ TEST(PolicyController, RecoversFromOneNonFiniteSample) {
   for (int bad_field = 0; bad_field < 2; ++bad_field) {
     controller->reset();
     evade_shipped_policy::reset(state.get());
-    evade::RawInputs in{};
-    const float q[6] = {2.54f, -1.57f, 1.57f, -1.57f, -1.57f, 0.0f};
-    for (int j = 0; j < 6; ++j) in.q[j] = q[j];
-    in.target[0] = 0.5f;
-    in.target[2] = 0.4f;
-    in.obstacle_centre[0] = 0.9f;
-    in.obstacle_centre[2] = 1.0f;
-    in.obstacle_radius = 0.05f;
-    in.obstacle_new = 1;
+    const evade::RawInputs in = evade_test::quiet_scene_inputs();
     int non_finite_cycles = 0;
     for (int k = 0; k < 40; ++k) {
       evade::RawInputs now = in;
