@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "evade/codegen/generate.hpp"
+#include "evade/codegen/generated_tables.hpp"
 #include "evade/codegen/hexfloat.hpp"
 #include "evade/model_file/policy_model.hpp"
 #include "evade/model_file/safetensors.hpp"
@@ -30,28 +31,9 @@ void check_text(const std::string& text) {
   }
 }
 
-// The values of "static const float <name>[...] = { ... };" in the source, in order.
-std::vector<float> array_values(const std::string& source, const std::string& name) {
-  const size_t start = source.find("static const float " + name + "[");
-  require(start != std::string::npos);
-  const size_t open = source.find("{\n", start);
-  const size_t close = source.find("\n};", open);
-  require(open != std::string::npos && close != std::string::npos);
-  std::vector<float> values;
-  for (size_t at = open; at < close;) {
-    const size_t lit = source.find("0x", at);
-    if (lit == std::string::npos || lit > close) break;
-    const size_t begin = lit > 0 && source[lit - 1] == '-' ? lit - 1 : lit;
-    char* end = nullptr;
-    values.push_back(std::strtof(source.c_str() + begin, &end));
-    at = static_cast<size_t>(end - source.c_str());
-  }
-  return values;
-}
-
 void check_panels(const std::string& source, const std::string& name, const std::vector<float>& w,
                   int out, int in) {
-  const std::vector<float> values = array_values(source, name);
+  const std::vector<float> values = evade::generated_float_table(source, name);
   require(values.size() == w.size());
   for (int j = 0; j < out; ++j)
     for (int i = 0; i < in; ++i)
@@ -60,42 +42,15 @@ void check_panels(const std::string& source, const std::string& name, const std:
               evade::float_bits(w[static_cast<size_t>(j) * in + i]));
 }
 
-// The values of "static const int8_t <name>[...] = { ... };" in order (panel comments skipped).
-std::vector<int> int8_values(const std::string& source, const std::string& name) {
-  const size_t start = source.find("static const int8_t " + name + "[");
-  require(start != std::string::npos);
-  const size_t open = source.find("{\n", start);
-  const size_t close = source.find("\n};", open);
-  require(open != std::string::npos && close != std::string::npos);
-  std::vector<int> values;
-  for (size_t at = open + 2; at < close;) {
-    const size_t line_end = source.find('\n', at);
-    const std::string line = source.substr(at, line_end - at);
-    at = line_end + 1;
-    if (line.find("//") != std::string::npos) continue;
-    for (const char* p = line.c_str(); *p != '\0';) {
-      char* end = nullptr;
-      const long v = std::strtol(p, &end, 10);
-      if (end == p) {
-        ++p;
-        continue;
-      }
-      values.push_back(static_cast<int>(v));
-      p = end;
-    }
-  }
-  return values;
-}
-
 void check_quantized(const std::string& source, const std::string& layer,
                      const evade::QuantizedMatrix& q, int out, int in) {
-  const std::vector<int> values = int8_values(source, layer + "Weights");
+  const std::vector<int> values = evade::generated_int8_table(source, layer + "Weights");
   require(values.size() == q.q.size());
   for (int j = 0; j < out; ++j)
     for (int i = 0; i < in; ++i)
       require(values[static_cast<size_t>(evade::policy_panel_index(in, out, i, j))] ==
               q.q[static_cast<size_t>(j) * in + i]);
-  const std::vector<float> scales = array_values(source, layer + "Scale");
+  const std::vector<float> scales = evade::generated_float_table(source, layer + "Scale");
   require(scales.size() == q.scale.size());
   for (size_t j = 0; j < scales.size(); ++j)
     require(evade::float_bits(scales[j]) == evade::float_bits(q.scale[j]));

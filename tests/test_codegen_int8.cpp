@@ -14,6 +14,7 @@
 
 #include "codegen_test_util.hpp"
 #include "evade/codegen/generate.hpp"
+#include "evade/codegen/generated_tables.hpp"
 #include "evade/model_file/quantize_policy.hpp"
 #include "evade/runtime/float_bits.hpp"
 #include "evade_shipped_policy_golden.hpp"
@@ -32,35 +33,6 @@ evade::GeneratedSources generate(const evade::SafetensorsFile& file,
 
 bool has(const std::string& text, const std::string& what) {
   return text.find(what) != std::string::npos;
-}
-
-// The values of `static const int8_t NAME[...] = {...}` in source; empty if there is none.
-std::vector<int> int8_array_literals(const std::string& source, const std::string& name) {
-  std::vector<int> values;
-  const size_t start = source.find("static const int8_t " + name + "[");
-  if (start == std::string::npos) return values;
-  const size_t open = source.find("{\n", start);
-  const size_t close = source.find("\n};", open);
-  const std::string body = source.substr(open + 2, close - open - 2);
-  size_t at = 0;
-  while (at < body.size()) {
-    const size_t line_end = std::min(body.find('\n', at), body.size());
-    std::string line = body.substr(at, line_end - at);
-    at = line_end + 1;
-    if (line.find("//") != std::string::npos) continue;  // a panel's comment line
-    const char* p = line.c_str();
-    while (*p != '\0') {
-      char* end = nullptr;
-      const long v = std::strtol(p, &end, 10);
-      if (end == p) {
-        ++p;
-        continue;
-      }
-      values.push_back(static_cast<int>(v));
-      p = end;
-    }
-  }
-  return values;
 }
 
 TEST(CodegenInt8, GeneratedTextStatesAndUsesInt8Weights) {
@@ -96,7 +68,7 @@ TEST(CodegenInt8, TablesHoldQAndScalesInThePanelLayout) {
         generate(evade::policy_to_safetensors(model), {evade::PolicyArithmetic::kStrict, width});
     const auto expect_layer = [&](const std::string& name, const evade::QuantizedMatrix& q, int out,
                                   int in) {
-      const std::vector<int> values = int8_array_literals(g.source, name + "Weights");
+      const std::vector<int> values = evade::generated_int8_table(g.source, name + "Weights");
       ASSERT_EQ(values.size(), q.q.size()) << name;
       for (int j = 0; j < out; ++j)
         for (int i = 0; i < in; ++i)
@@ -122,7 +94,7 @@ TEST(CodegenInt8, ShippedInt8PolicyIsSmallAndDiffersFromTheFloatOne) {
                                                      "/evade_shipped_policy_int8.cpp");
   size_t bytes = 0;
   for (const char* layer : {"kLayer0", "kLayer1", "kMu"}) {
-    const size_t q = int8_array_literals(source, std::string(layer) + "Weights").size();
+    const size_t q = evade::generated_int8_table(source, std::string(layer) + "Weights").size();
     const size_t scales =
         codegen_test::float_array_literals(source, std::string(layer) + "Scale").size();
     const size_t bias =
