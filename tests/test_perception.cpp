@@ -97,24 +97,34 @@ struct LinePath : ObstaclePerception::PathAt {
   }
 };
 
+// Runs perception over control cycles 0..steps of `path` (the capture over each cycle, then the
+// observation at its end) and calls seen(k, now, centre, age, is_new) for each.
+template <class Seen>
+void observe_cycles(ObstaclePerception* p, const LinePath& path, int steps, Seen seen) {
+  for (int k = 0; k <= steps; ++k) {
+    const double now = k * spec::kControlDt;
+    if (k > 0) p->capture((k - 1) * spec::kControlDt, now, path);
+    float c[3], age;
+    uint32_t is_new;
+    p->observe(now, c, &age, &is_new);
+    seen(k, now, c, age, is_new);
+  }
+}
+
 TEST(ObstaclePerception, MeasurementsAreThePathAtTheirCaptureTime) {
   const LinePath path;
   ObstaclePerception p;
   p.reset(parse_perception("rate=30,latency=0.045,dropout=0"), Rng(1), Rng(2), path, false);
   int arrivals = 0;
   const int steps = 300;
-  for (int k = 0; k <= steps; ++k) {
-    const double now = k * spec::kControlDt;
-    if (k > 0) p.capture((k - 1) * spec::kControlDt, now, path);
-    float c[3], age;
-    uint32_t is_new;
-    p.observe(now, c, &age, &is_new);
-    EXPECT_NEAR(c[0], now - age, 2e-6) << k;
-    EXPECT_NEAR(c[1], 2.0 * (now - age), 4e-6) << k;
-    EXPECT_GE(age, 0.045 - 1e-6) << k;
-    EXPECT_LE(age, 0.045 + 1.0 / 30.0 + 1e-6) << k;
-    arrivals += static_cast<int>(is_new);
-  }
+  observe_cycles(&p, path, steps,
+                 [&](int k, double now, const float* c, float age, uint32_t is_new) {
+                   EXPECT_NEAR(c[0], now - age, 2e-6) << k;
+                   EXPECT_NEAR(c[1], 2.0 * (now - age), 4e-6) << k;
+                   EXPECT_GE(age, 0.045 - 1e-6) << k;
+                   EXPECT_LE(age, 0.045 + 1.0 / 30.0 + 1e-6) << k;
+                   arrivals += static_cast<int>(is_new);
+                 });
   EXPECT_NEAR(arrivals, 30.0 * steps * spec::kControlDt, 2.0);
 }
 
@@ -125,15 +135,10 @@ TEST(ObstaclePerception, DropoutLosesThatShareAndAgesGrow) {
   int arrivals = 0;
   float max_age = 0;
   const int steps = 4000;
-  for (int k = 0; k <= steps; ++k) {
-    const double now = k * spec::kControlDt;
-    if (k > 0) p.capture((k - 1) * spec::kControlDt, now, path);
-    float c[3], age;
-    uint32_t is_new;
-    p.observe(now, c, &age, &is_new);
+  observe_cycles(&p, path, steps, [&](int, double, const float*, float age, uint32_t is_new) {
     arrivals += static_cast<int>(is_new);
     max_age = std::fmax(max_age, age);
-  }
+  });
   EXPECT_NEAR(arrivals / static_cast<double>(steps), 0.7, 0.03);
   EXPECT_GT(max_age, 0.02 + 0.025);  // a few lost in a row happen
 }

@@ -21,6 +21,7 @@
 #include "evade/model_file/policy_model.hpp"
 #include "evade/model_file/random_policy.hpp"
 #include "evade/model_file/safetensors.hpp"
+#include "model_file_refusal.hpp"
 
 namespace {
 
@@ -79,18 +80,7 @@ ModelFileError expect_refused(const std::function<void(SafetensorsFile&)>& edit,
                               std::initializer_list<std::string> fragments, bool obs_norm = true) {
   SafetensorsFile file = evade::policy_to_safetensors(small_model(obs_norm));
   edit(file);
-  try {
-    evade::policy_from_safetensors(file, "policy.safetensors");
-  } catch (const ModelFileError& error) {
-    const std::string message = error.what();
-    EXPECT_EQ(message.rfind("policy.safetensors: ", 0), 0u) << message;
-    for (const std::string& fragment : fragments)
-      EXPECT_NE(message.find(fragment), std::string::npos)
-          << "message lacks \"" << fragment << "\": " << message;
-    return error;
-  }
-  ADD_FAILURE() << "file was accepted";
-  return ModelFileError("", "", "");
+  return model_file_test::expect_policy_refused(file, "policy.safetensors", fragments);
 }
 
 // A fresh directory removed at the end of the test (files are removed by the tests).

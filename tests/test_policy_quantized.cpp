@@ -24,6 +24,7 @@
 #include "evade/model_file/safetensors.hpp"
 #include "evade/runtime/float_bits.hpp"
 #include "evade/runtime/quantized_weight.hpp"
+#include "model_file_refusal.hpp"
 
 namespace {
 
@@ -58,17 +59,7 @@ void expect_refused(const std::function<void(SafetensorsFile&)>& edit,
                     std::initializer_list<std::string> fragments) {
   SafetensorsFile file = evade::policy_to_safetensors(quantized_model());
   edit(file);
-  try {
-    evade::policy_from_safetensors(file, "q.safetensors");
-  } catch (const ModelFileError& error) {
-    const std::string message = error.what();
-    EXPECT_EQ(message.rfind("q.safetensors: ", 0), 0u) << message;
-    for (const std::string& fragment : fragments)
-      EXPECT_NE(message.find(fragment), std::string::npos)
-          << "message lacks \"" << fragment << "\": " << message;
-    return;
-  }
-  ADD_FAILURE() << "file was accepted";
+  model_file_test::expect_policy_refused(file, "q.safetensors", fragments);
 }
 
 // Every effective weight is exactly float(q) * scale[row], and within half a step of the float one.

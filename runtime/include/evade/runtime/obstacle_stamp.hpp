@@ -4,7 +4,8 @@
 //
 // The stamp is fixed when a measurement arrives (obstacle_new, or the first cycle) and held until
 // the next one: recomputing now - age every cycle could move it by a microsecond between cycles
-// of the same measurement (age is a float), which the firmware would read as a new measurement.
+// of the same measurement (age is a float), which the firmware would take for a fresh arrival.
+// Header-only arithmetic on integers and one float: no heap, no exceptions, no libm.
 #pragma once
 
 #include <cstdint>
