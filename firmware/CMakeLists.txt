@@ -6,20 +6,28 @@
 # The SIL controller (`evade eval --controller firmware:...`, train/controllers/firmware_controller.cpp)
 # is added to evade_train from here, because it needs the firmware targets defined below.
 
-set(EVADE_FIRMWARE_POLICY evade_shipped_policy)  # the generated policy the firmware links
+# The generated policy the firmware links: the shipped model in the fma arithmetic
+# (models/CMakeLists.txt), whose bits the Cortex-M7 images (panels of 16) share; fma halves the
+# M7's instructions per cycle against strict (docs/firmware.md) and gives the same closed-loop
+# rates on the benchmark (docs/arithmetic.md).
+set(EVADE_FIRMWARE_POLICY evade_shipped_policy_fma)
 get_target_property(EVADE_FIRMWARE_POLICY_DIR ${EVADE_FIRMWARE_POLICY} EVADE_POLICY_DIR)
 get_target_property(EVADE_FIRMWARE_POLICY_NAME ${EVADE_FIRMWARE_POLICY} EVADE_POLICY_NAME)
 
-add_library(evade_firmware STATIC src/firmware.cpp)
+# The application code for the host, bound to the generated policy target `policy_target`.
+function(evade_firmware_library target policy_target)
+  get_target_property(policy_name ${policy_target} EVADE_POLICY_NAME)
+  add_library(${target} STATIC ${PROJECT_SOURCE_DIR}/firmware/src/firmware.cpp)
+  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR}/firmware/include)
+  target_link_libraries(${target} PUBLIC evade::runtime ${policy_target})
+  target_compile_definitions(${target} PUBLIC EVADE_FIRMWARE_POLICY_NS=${policy_name}
+                             "EVADE_FIRMWARE_POLICY_HEADER=\"${policy_name}.hpp\"")
+  # The application is embedded code on the host too: no exceptions, no RTTI.
+  target_compile_options(${target} PRIVATE -fno-exceptions -fno-rtti)
+  evade_warnings(${target})
+endfunction()
+evade_firmware_library(evade_firmware ${EVADE_FIRMWARE_POLICY})
 add_library(evade::firmware ALIAS evade_firmware)
-target_include_directories(evade_firmware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(evade_firmware PUBLIC evade::runtime ${EVADE_FIRMWARE_POLICY})
-target_compile_definitions(evade_firmware PUBLIC
-  EVADE_FIRMWARE_POLICY_NS=${EVADE_FIRMWARE_POLICY_NAME}
-  "EVADE_FIRMWARE_POLICY_HEADER=\"${EVADE_FIRMWARE_POLICY_NAME}.hpp\"")
-# The application is embedded code on the host too: no exceptions, no RTTI.
-target_compile_options(evade_firmware PRIVATE -fno-exceptions -fno-rtti)
-evade_warnings(evade_firmware)
 
 if(EVADE_BUILD_TESTS)
   include(${PROJECT_SOURCE_DIR}/tests/firmware_tests.cmake)  # SIL and M7 tests only with train
@@ -56,14 +64,19 @@ add_custom_command(
   VERBATIM)
 add_custom_target(evade_firmware_recording DEPENDS ${recording})
 
-add_executable(evade-firmware-replay replay/replay.cpp replay/recording_config.cpp replay/host_main.cpp
-               ${recording})
-target_include_directories(evade-firmware-replay PRIVATE replay ${EVADE_FIRMWARE_RECORDING_DIR})
-target_compile_definitions(evade-firmware-replay PRIVATE
-  "EVADE_FIRMWARE_POLICY_GOLDEN_HEADER=\"${EVADE_FIRMWARE_POLICY_NAME}_golden.hpp\"")
-target_link_libraries(evade-firmware-replay PRIVATE evade_firmware)
-target_compile_options(evade-firmware-replay PRIVATE -fno-exceptions -fno-rtti)
-evade_warnings(evade-firmware-replay)
+# The on-target checks on the host, for a firmware library built with the policy POLICY_NAME.
+function(evade_firmware_replay target firmware_library policy_name)
+  set(replay ${PROJECT_SOURCE_DIR}/firmware/replay)
+  add_executable(${target} ${replay}/replay.cpp ${replay}/recording_config.cpp
+                 ${replay}/host_main.cpp ${recording})
+  target_include_directories(${target} PRIVATE ${replay} ${EVADE_FIRMWARE_RECORDING_DIR})
+  target_compile_definitions(${target} PRIVATE
+    "EVADE_FIRMWARE_POLICY_GOLDEN_HEADER=\"${policy_name}_golden.hpp\"")
+  target_link_libraries(${target} PRIVATE ${firmware_library})
+  target_compile_options(${target} PRIVATE -fno-exceptions -fno-rtti)
+  evade_warnings(${target})
+endfunction()
+evade_firmware_replay(evade-firmware-replay evade_firmware ${EVADE_FIRMWARE_POLICY_NAME})
 
 # The application image's scripted QEMU run on the host (replay/app_script.hpp).
 add_executable(evade-firmware-app-script replay/app_script_host.cpp replay/recording_config.cpp

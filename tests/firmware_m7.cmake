@@ -10,10 +10,12 @@ if(NOT EVADE_PYTHON3)
   set(EVADE_PYTHON3 ${Python3_EXECUTABLE})
 endif()
 
-# Sizes against the goals; no allocation symbol, libm call or fused multiply-add in any image.
+# Sizes against the goals; no allocation symbol or libm call in any image, and fused multiply-adds
+# only in the dense layers of the fma policy the images link (ExternalM7.cmake).
 add_test(NAME firmware_m7_image
   COMMAND ${CMAKE_COMMAND} -DSIZE=${EVADE_ARM_SIZE} -DNM=${EVADE_ARM_NM} -DOBJDUMP=${EVADE_ARM_OBJDUMP}
           -DAPP=${m7}/evade_fw_m7_app.elf -DIMAGES=${m7}/evade_fw_m7_app.elf,${m7}/evade_fw_m7_check.elf
+          "-DFMA_FUNCTIONS=${EVADE_M7_FIRMWARE_POLICY_NAME}L[0-9]+(layer[0-9]+|mu_head)EPKfPf$"
           -P ${CMAKE_CURRENT_LIST_DIR}/firmware_m7_image.cmake)
 
 # Worst-case stack of the application (main + the deepest interrupt), from -fcallgraph-info=su.
@@ -64,6 +66,14 @@ if(EVADE_QEMU_ARM)
             -DHOST_REPLAY=$<TARGET_FILE:evade-firmware-replay>
             -P ${CMAKE_CURRENT_LIST_DIR}/firmware_m7_qemu.cmake)
   set_tests_properties(firmware_m7_qemu PROPERTIES TIMEOUT 600)
+  # The Cortex-M4F check image with the int8 policy (QEMU mps2-an386) against the same firmware and
+  # policy on the host, over the recorded episode's inputs (its SIL hash is the float policy's).
+  add_test(NAME firmware_m4_int8_qemu
+    COMMAND ${CMAKE_COMMAND} -DQEMU=${EVADE_QEMU_ARM} -DELF=${m7}/evade_fw_m4_check_int8.elf
+            -DHOST_REPLAY=$<TARGET_FILE:evade-firmware-replay-int8> -DMACHINE=mps2-an386
+            "-DLABEL=Cortex-M4F, int8 policy" -DNAME=firmware_m4_int8_qemu
+            -P ${CMAKE_CURRENT_LIST_DIR}/firmware_m7_qemu.cmake)
+  set_tests_properties(firmware_m4_int8_qemu PROPERTIES TIMEOUT 600)
   # The application image itself (SysTick loop, board HAL) on a scripted input.
   add_test(NAME firmware_m7_app_qemu
     COMMAND ${CMAKE_COMMAND} -DQEMU=${EVADE_QEMU_ARM} -DELF=${m7}/evade_fw_m7_app_script.elf
@@ -88,7 +98,7 @@ if(EVADE_QEMU_ARM)
 else()
   message(STATUS "firmware: qemu-system-arm not found: firmware_m7_qemu reports SKIPPED "
                  "(scripts/setup.sh installs qemu-system-arm)")
-  foreach(t firmware_m7_qemu firmware_m7_app_qemu firmware_m7_policy_qemu)
+  foreach(t firmware_m7_qemu firmware_m4_int8_qemu firmware_m7_app_qemu firmware_m7_policy_qemu)
     evade_add_skipped_test(${t} "qemu-system-arm not found (apt-get install qemu-system-arm)")
   endforeach()
 endif()

@@ -4,8 +4,10 @@
 #  * no allocation symbol (malloc, free, new, delete, _sbrk, ...) defined or referenced in any
 #    image (the link already fails on a reference, see firmware/m7/CMakeLists.txt)
 #  * the strict arithmetic reached the machine code (docs/arithmetic.md): no fused multiply-add
-#    instruction (vfma/vfms/vfnma/vfnms) and no libm call (sqrtf: -fno-math-errno gives vsqrt)
-#   -DSIZE=... -DNM=... -DOBJDUMP=... -DAPP=app.elf -DIMAGES=a.elf,b.elf
+#    instruction (vfma/vfms/vfnma/vfnms) and no libm call (sqrtf: -fno-math-errno gives vsqrt);
+#    with -DFMA_FUNCTIONS=REGEX (a policy generated in fma) fused multiply-adds are where the fma
+#    arithmetic puts them, in the functions whose (mangled) names match, and nowhere else
+#   -DSIZE=... -DNM=... -DOBJDUMP=... -DAPP=app.elf -DIMAGES=a.elf,b.elf [-DFMA_FUNCTIONS=REGEX]
 #   [-DFLASH_LIMIT=bytes (default 700 KiB) -DLABEL=text]: the same size check for another image
 #   (firmware_m4_int8_image: the Cortex-M4F int8 policy image against 256 KiB, IMAGES empty)
 if(NOT FLASH_LIMIT)
@@ -58,8 +60,33 @@ foreach(image ${images})
     string(APPEND failed "${image} calls libm (${CMAKE_MATCH_1}); ")
   endif()
   tool_output(code ${OBJDUMP} -d ${image})
-  if(code MATCHES "\t(vfn?m[as][^\t]*)\t")
-    string(APPEND failed "${image} has a fused multiply-add (${CMAKE_MATCH_1}); ")
+  if(NOT FMA_FUNCTIONS)
+    if(code MATCHES "\t(vfn?m[as][^\t]*)\t")
+      string(APPEND failed "${image} has a fused multiply-add (${CMAKE_MATCH_1}); ")
+    endif()
+  else()
+    # objdump separates functions by a blank line; each block starts "ADDR <name>:".
+    string(REPLACE ";" "," code "${code}")
+    string(REPLACE "\n\n" ";" blocks "${code}")
+    set(fma_in "")
+    foreach(block ${blocks})
+      if(NOT block MATCHES "\t(vfn?m[as][^\t]*)\t")
+        continue()
+      endif()
+      string(REGEX MATCH "[0-9a-f]+ <([^>]+)>:" m "${block}")
+      set(function "${CMAKE_MATCH_1}")
+      if(function MATCHES "${FMA_FUNCTIONS}")
+        list(APPEND fma_in "${function}")
+      else()
+        string(APPEND failed "${image} has a fused multiply-add outside the policy's dense layers, "
+                             "in '${function}'; ")
+      endif()
+    endforeach()
+    if(NOT fma_in)
+      string(APPEND failed "${image}: its fma policy has no fused multiply-add (${FMA_FUNCTIONS}); ")
+    else()
+      message("${image}: fused multiply-adds only in ${fma_in}")
+    endif()
   endif()
   string(REPLACE "\n" ";" lines "${symbols}")
   set(found "")
@@ -72,7 +99,7 @@ foreach(image ${images})
   if(found)
     string(APPEND failed "${image} has allocation symbols: ${found}; ")
   else()
-    message("${image}: no allocation symbols, no libm, no fused multiply-add")
+    message("${image}: no allocation symbols, no libm")
   endif()
 endforeach()
 if(failed)

@@ -4,21 +4,32 @@
 # clock 1 ns per instruction, so the image's calibration loop (2,000,000 instructions) must read
 # 50,000 SysTick ticks (25 MHz): then ticks x 40 = instructions, and the timing line gives the
 # instruction count of the control cycle.
-#   -DQEMU=... -DELF=... -DHOST_REPLAY=...
+#   -DQEMU=... -DELF=... -DHOST_REPLAY=... [-DMACHINE=mps2-an386 -DLABEL="Cortex-M4F" -DNAME=...]
+# (firmware_m4_int8_qemu: the Cortex-M4F check image with the int8 policy, against
+# evade-firmware-replay-int8).
 foreach(var QEMU ELF HOST_REPLAY)
   if(NOT ${var})
     message(FATAL_ERROR "firmware_m7_qemu: ${var} not set")
   endif()
 endforeach()
+if(NOT MACHINE)
+  set(MACHINE mps2-an500)
+endif()
+if(NOT LABEL)
+  set(LABEL "Cortex-M7")
+endif()
+if(NOT NAME)
+  set(NAME firmware_m7_qemu)
+endif()
 
 execute_process(COMMAND ${HOST_REPLAY} OUTPUT_VARIABLE host RESULT_VARIABLE host_rc TIMEOUT 120)
 execute_process(
-  COMMAND ${QEMU} -M mps2-an500 -display none -monitor none -serial none -icount shift=0
+  COMMAND ${QEMU} -M ${MACHINE} -display none -monitor none -serial none -icount shift=0
           -semihosting-config enable=on,target=native -kernel ${ELF}
   OUTPUT_VARIABLE target ERROR_VARIABLE target_err RESULT_VARIABLE target_rc TIMEOUT 300)
 string(APPEND target "${target_err}")  # QEMU writes semihosting output to stderr
 message("host (evade-firmware-replay):\n${host}")
-message("target (QEMU mps2-an500, Cortex-M7):\n${target}")
+message("target (QEMU ${MACHINE}, ${LABEL}):\n${target}")
 
 function(line_of text prefix out)
   string(REGEX MATCH "${prefix}[^\n]*" m "${text}")
@@ -63,6 +74,6 @@ if(NOT hfilter MATCHES " acted [1-9]")
   string(APPEND failed "the safety filter never acted in the recorded episode ('${hfilter}'); ")
 endif()
 if(failed)
-  message(FATAL_ERROR "firmware_m7_qemu: ${failed}")
+  message(FATAL_ERROR "${NAME}: ${failed}")
 endif()
-message("firmware_m7_qemu: host and target bits identical")
+message("${NAME}: host and target bits identical")

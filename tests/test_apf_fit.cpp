@@ -336,9 +336,14 @@ TEST(ApfSupervised, ParsesTheControllerSpecs) {
   EXPECT_EQ(s.primary, "scripted");
   EXPECT_FLOAT_EQ(s.apf_clearance, 0.04f);
   EXPECT_EQ(s.apf_hold_cycles, 3);
+  EXPECT_EQ(s.arithmetic, "");
+  ASSERT_TRUE(parse_supervised_spec("policy+apf:p.safetensors,a.json,arithmetic=fma", &s));
+  EXPECT_EQ(s.arithmetic, "fma");
+  EXPECT_EQ(s.primary, "policy:p.safetensors");
   for (const char* bad : {"policy+apf:only_model", "supervised:scripted,a.json,clearance=-1",
                           "supervised:scripted,a.json,hold=x", "supervised:scripted,a.json,speed=3",
-                          "supervised:,a.json"})
+                          "supervised:,a.json", "policy+apf:p.safetensors,a.json,arithmetic=fast",
+                          "supervised:scripted,a.json,arithmetic=fma"})
     EXPECT_THROW(parse_supervised_spec(bad, &s), std::invalid_argument) << bad;
   EXPECT_THROW(make_controller_factory("supervised:scripted,/nonexistent.json"),
                std::invalid_argument);

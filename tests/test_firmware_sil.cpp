@@ -36,6 +36,7 @@ CommandResult run(const std::string& args) {
 
 // Evaluates firmware:ARGS and policy+apf:ARGS on `dataset`; every episode must be identical.
 // With fw_extra (the firmware's filter option) the reference is supervised:policy+filter:ARGS.
+// The reference evaluator runs in the arithmetic the firmware's policy was generated in.
 void expect_same_episodes(const std::string& args, Dataset dataset, int episodes,
                           long long* apf_cycles, const std::string& fw_extra = "") {
   EvalOptions o;
@@ -51,6 +52,8 @@ void expect_same_episodes(const std::string& args, Dataset dataset, int episodes
   } else {
     ASSERT_TRUE(parse_supervised_spec("supervised:policy+filter:" + args, &spec));
   }
+  spec.primary +=
+      std::string(",arithmetic=") + policy_arithmetic_name(firmware::policy::kArithmetic);
   auto usage = std::make_shared<SupervisorUsage>();
   const EvalReport ref = evaluate(make_supervised_factory(spec, usage), o, model());
   *apf_cycles += usage->source[static_cast<int>(SupervisorSource::kApf)].load();
@@ -93,6 +96,33 @@ TEST(FirmwareSil, WithTheFilterEpisodesEqualSupervisedPolicyPlusFilter) {
                          ",filter");
   }
   expect_same_episodes(kModel + "," + kApf, Dataset::k2d, 3, &apf_cycles, ",filter=" + filter_file);
+}
+
+// The firmware runs the fma arithmetic (the M7 images' profile), and that is not a detail the
+// comparisons above could pass without: the strict reference commands other bits.
+TEST(FirmwareSil, RunsTheFmaArithmeticWhichDiffersFromStrict) {
+  ASSERT_EQ(firmware::policy::kArithmetic, PolicyArithmetic::kFma);
+  FirmwareController fw(firmware_config(kApf, -1.0f, 10));
+  SupervisedSpec spec;
+  ASSERT_TRUE(parse_supervised_spec("policy+apf:" + kModel + "," + kApf, &spec));
+  const std::unique_ptr<Controller> strict = make_supervised_factory(spec, nullptr)();
+  spec.arithmetic = "fma";
+  const std::unique_ptr<Controller> fma = make_supervised_factory(spec, nullptr)();
+  RawInputs in = evade_test::quiet_scene_inputs();
+  int differ_strict = 0, differ_fma = 0;
+  for (int k = 0; k < 50; ++k) {
+    in.q[k % 6] += 0.01f;  // a slowly changing pose, so the policy is not at a fixed point
+    double a[6], b[6], c[6];
+    fw.step(in, a);
+    strict->step(in, b);
+    fma->step(in, c);
+    for (int j = 0; j < 6; ++j) {
+      differ_strict += a[j] != b[j];
+      differ_fma += a[j] != c[j];
+    }
+  }
+  EXPECT_EQ(differ_fma, 0);
+  EXPECT_GT(differ_strict, 0);
 }
 
 TEST(FirmwareSil, FilterOptionErrors) {
@@ -157,6 +187,15 @@ TEST(FirmwareSil, EvalCommandRefusesWhatTheFirmwareCannotRun) {
           "--seeds 1 --episodes 1");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.out.find("clearance=-1"), std::string::npos) << r.out;
+
+  // The arithmetic is compiled in: naming the other one is refused, naming it is accepted.
+  r = run("eval --controller firmware:" + kModel + "," + kApf +
+          ",arithmetic=strict --dataset 2d --seeds 1 --episodes 1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("built with the fma arithmetic"), std::string::npos) << r.out;
+  r = run("eval --controller firmware:" + kModel + "," + kApf +
+          ",arithmetic=fma --dataset 2d --seeds 1 --episodes 1");
+  EXPECT_EQ(r.status, 0) << r.out;
 
   r = run("eval --controller firmware:/nonexistent/model.safetensors," + kApf +
           " --dataset 2d --seeds 1 --episodes 1");

@@ -114,8 +114,9 @@ foreach(variant ${policy_variants})
 endforeach()
 # The application (app_main.cpp: firmware, supervisor, board HAL) for a Cortex-M4F with the int8
 # policy variant (evade_m7_policy_int8_fma12): its flash, RAM and stack against the M4F goals
-# (firmware_m4_int8_app_image, firmware_m4_int8_app_stack). Built and measured only: its policy
-# is the int8 one, so the M7's recorded host episode does not apply to it.
+# (firmware_m4_int8_app_image, firmware_m4_int8_app_stack); and the same firmware in a check
+# image (evade_fw_m4_check_int8.elf, QEMU mps2-an386): golden vectors and the recorded episode's
+# inputs, compared with the host's evade-firmware-replay-int8 (firmware_m4_int8_qemu).
 set(int8_dir "")
 foreach(variant ${policy_variants})
   if(variant MATCHES "^(.*):(evade_m7_policy_int8_fma[0-9]+)$")
@@ -141,6 +142,16 @@ if(int8_dir)
   target_link_options(evade_fw_m4_app_int8.elf PRIVATE ${m4_flags}
                       -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld ${no_heap_link_options})
   set_target_properties(evade_fw_m4_app_int8.elf PROPERTIES
+                        LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
+  add_executable(evade_fw_m4_check_int8.elf check_main.cpp ${fw}/replay/replay.cpp
+                                            $<TARGET_OBJECTS:m4_firmware_int8>
+                                            $<TARGET_OBJECTS:m4_board>)
+  target_include_directories(evade_fw_m4_check_int8.elf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(evade_fw_m4_check_int8.elf PRIVATE m4_firmware_int8)
+  target_compile_options(evade_fw_m4_check_int8.elf PRIVATE ${m4_flags} ${warnings})
+  target_link_options(evade_fw_m4_check_int8.elf PRIVATE ${m4_flags}
+                      -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld ${no_heap_link_options})
+  set_target_properties(evade_fw_m4_check_int8.elf PROPERTIES
                         LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
 endif()
 set_target_properties(evade_fw_m7_heap_canary.elf PROPERTIES EXCLUDE_FROM_ALL ON)

@@ -8,7 +8,9 @@ if(NOT EVADE_ARM_GXX)
                  "(scripts/setup.sh installs gcc-arm-none-eabi)")
   if(EVADE_BUILD_TESTS)  # the Cortex-M7 tests show up as SKIPPED, not as absent
     foreach(t firmware_m7_image firmware_m7_stack firmware_m7_heap_canary firmware_m7_qemu
-              firmware_m7_app_qemu firmware_m7_policy_qemu)
+              firmware_m7_app_qemu firmware_m7_policy_qemu firmware_m4_int8_image
+              firmware_m4_int8_stack firmware_m4_int8_app_image firmware_m4_int8_app_stack
+              firmware_m4_int8_qemu)
       evade_add_skipped_test(${t} "arm-none-eabi-g++ not found (apt-get install gcc-arm-none-eabi)")
     endforeach()
   endif()
@@ -19,9 +21,9 @@ set(EVADE_M7_BINARY_DIR ${CMAKE_CURRENT_BINARY_DIR}/m7)
 
 # Policy images (firmware/m7/policy_main.cpp): the shipped model alone in other code generator
 # profiles, for their golden bits and instruction counts on the target (firmware_m7_policy_qemu).
-# Only their sources are generated here; the host never compiles them.
-set(EVADE_M7_POLICY_VARIANTS
-    "${EVADE_FIRMWARE_POLICY_DIR}:${EVADE_FIRMWARE_POLICY_NAME}")  # DIR:NAME, the shipped strict/32
+# Only their sources are generated here; the host compiles none of them but the int8 one (below).
+get_target_property(shipped_dir evade_shipped_policy EVADE_POLICY_DIR)
+set(EVADE_M7_POLICY_VARIANTS "${shipped_dir}:evade_shipped_policy")  # DIR:NAME, the shipped strict/32
 set(m7_policy_sources "")
 foreach(variant "strict;16" "fma;16")
   list(GET variant 0 arithmetic)
@@ -47,10 +49,17 @@ get_target_property(dir ${name} EVADE_POLICY_DIR)
 list(APPEND EVADE_M7_POLICY_VARIANTS "${dir}:${name}")
 list(APPEND m7_policy_sources ${dir}/${name}.cpp ${dir}/${name}.hpp ${dir}/${name}_golden.hpp)
 add_custom_target(evade_m7_policy_sources DEPENDS ${m7_policy_sources})
-# The M7 firmware images link the shipped model generated with panels of 16 (strict, so the same
-# bits as the host's evade_shipped_policy and its recorded SIL episode): 16 accumulators stay in
-# FPv5's 32 single-precision registers, 32 spill (docs/firmware.md).
-set(EVADE_M7_FIRMWARE_POLICY_NAME evade_m7_policy_strict16)
+# The Cortex-M4F check image's host side: the same firmware with that int8 policy, compiled for the
+# host, replaying the recorded episode's inputs (evade-firmware-replay-int8; firmware_m4_int8_qemu
+# requires the target's golden, replay and filter lines to equal its). The recording is of the
+# float policy, so its SIL hash does not apply (replay.hpp, recorded_policy).
+evade_firmware_library(evade_firmware_int8 ${name})
+evade_firmware_replay(evade-firmware-replay-int8 evade_firmware_int8 ${name})
+# The M7 firmware images link the shipped model generated in fma with panels of 16 (the same bits
+# as the host firmware's evade_shipped_policy_fma and its recorded SIL episode: the panel width
+# never changes an output bit): 16 accumulators stay in FPv5's 32 single-precision registers, 32
+# spill, and each multiply-add is one vfma.f32 (docs/firmware.md).
+set(EVADE_M7_FIRMWARE_POLICY_NAME evade_m7_policy_fma16)
 get_target_property(EVADE_M7_FIRMWARE_POLICY_DIR ${EVADE_M7_FIRMWARE_POLICY_NAME} EVADE_POLICY_DIR)
 string(REPLACE ";" "," EVADE_M7_POLICY_VARIANTS_ARG "${EVADE_M7_POLICY_VARIANTS}")
 ExternalProject_Add(firmware_m7
@@ -65,7 +74,7 @@ ExternalProject_Add(firmware_m7
              -DEVADE_M7_POLICY_VARIANTS=${EVADE_M7_POLICY_VARIANTS_ARG}
   BUILD_ALWAYS ON  # its sources are this tree's: let its own build decide what is out of date
   INSTALL_COMMAND ""
-  DEPENDS ${EVADE_FIRMWARE_POLICY} evade_firmware_recording evade_m7_policy_sources)
+  DEPENDS evade_shipped_policy evade_firmware_recording evade_m7_policy_sources)
 
 if(EVADE_BUILD_TESTS)
   include(${PROJECT_SOURCE_DIR}/tests/firmware_m7.cmake)

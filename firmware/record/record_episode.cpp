@@ -148,11 +148,15 @@ void write_header(const Recorder& r, const std::string& path, const std::string&
   std::snprintf(buf, sizeof buf, "};\nconstexpr uint32_t kApfClearance = 0x%08xu;\n",
                 bits(r.config.supervisor.apf_clearance));
   f << buf << "constexpr int kApfHoldCycles = " << r.config.supervisor.apf_hold_cycles << ";\n\n";
-  std::snprintf(buf, sizeof buf,
-                "// FNV-1a of every CycleOutput the host computed on these inputs.\n"
-                "constexpr uint64_t kSilHash = 0x%016llxull;\n\n",
+  std::snprintf(buf, sizeof buf, "constexpr uint64_t kSilHash = 0x%016llxull;\n",
                 static_cast<unsigned long long>(r.hash));
-  f << buf << "constexpr int kNumCycles = " << r.cycles.size() << ";\n"
+  f << "// FNV-1a of every CycleOutput the host computed on these inputs, with the firmware's\n"
+    << "// policy (content hash, arithmetic): another policy replays the inputs to other bits.\n"
+    << buf << "constexpr char kSilPolicyContentHash[] = \"" << evade::firmware::policy::kContentHash
+    << "\";\n"
+    << "constexpr char kSilPolicyArithmetic[] = \""
+    << policy_arithmetic_name(evade::firmware::policy::kArithmetic) << "\";\n\n"
+    << "constexpr int kNumCycles = " << r.cycles.size() << ";\n"
     << "inline constexpr uint32_t kCycles[kNumCycles][kWordsPerCycle] = {\n";
   for (const std::vector<uint32_t>& w : r.cycles) {
     f << "    {";

@@ -18,8 +18,11 @@ struct ReplayResult {
   uint64_t golden_hash;  // every golden action and command, in order
   uint32_t cycles;
   uint32_t source_count[kNumSupervisorSources];
-  uint64_t replay_hash;            // every CycleOutput of the recording, in order
-  uint64_t expected_hash;          // what the host SIL computed when it recorded the episode
+  uint64_t replay_hash;    // every CycleOutput of the recording, in order
+  uint64_t expected_hash;  // what the host SIL computed when it recorded the episode
+  // The recording was made with this policy (content hash and arithmetic), so expected_hash
+  // applies; with another (the Cortex-M4F's int8 policy) only host and target are compared.
+  bool recorded_policy;
   uint32_t max_ticks, mean_ticks;  // compute time per cycle, replay_timer_ticks() units
   // (c) with the safety filter: cycles where it changed the command (QP, not a stop), stopped,
   // the hash of every CycleOutput, and the time of the whole cycle and of the filter alone.
@@ -39,11 +42,13 @@ FirmwareConfig recording_config();
 // Runs both checks. `state` is the caller's (static on the target).
 ReplayResult run_replay(FirmwareState* state);
 
-// True if every golden value matched and the replay hash is the recorded one.
+// True if every golden value matched and, for the recorded policy, the replay hash is the
+// recorded one.
 bool replay_ok(const ReplayResult& r);
 // "golden: compared N mismatches N hash H"
 Text golden_line(const ReplayResult& r);
-// "replay: cycles N policy N apf N stop N hash H expected H"
+// "replay: cycles N policy N apf N stop N hash H expected H" ("expected other-policy" if the
+// recording was made with another policy)
 Text replay_line(const ReplayResult& r);
 // "timing: max_ticks N mean_ticks N" (not compared: it depends on the machine)
 Text timing_line(const ReplayResult& r);

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "apf/apf_params_file.hpp"
+#include "evade/runtime/policy_kernels.hpp"
 #include "eval/fault_injection.hpp"
 
 namespace evade {
@@ -155,9 +156,16 @@ bool parse_supervised_spec(const std::string& spec, SupervisedSpec* out) {
         throw std::invalid_argument("controller '" + kind + "': obstacle_age=" + value +
                                     " is not a time > 0 [s]");
       s.obstacle_age = v;
+    } else if (key == "arithmetic" && !prefix.empty()) {
+      PolicyArithmetic a;
+      if (!find_policy_arithmetic(value.c_str(), &a))
+        throw std::invalid_argument("controller '" + kind + "': arithmetic '" + value +
+                                    "' is not strict or fma");
+      s.arithmetic = value;
     } else {
       throw std::invalid_argument("controller '" + kind + "': unknown option '" + opt +
-                                  "' (known: clearance=M, hold=N, obstacle_age=S)");
+                                  "' (known: clearance=M, hold=N, " + "obstacle_age=S" +
+                                  (prefix.empty() ? ")" : ", arithmetic=strict|fma)"));
     }
   }
   *out = s;
@@ -166,7 +174,8 @@ bool parse_supervised_spec(const std::string& spec, SupervisedSpec* out) {
 
 ControllerFactory make_supervised_factory(const SupervisedSpec& spec,
                                           std::shared_ptr<SupervisorUsage> usage) {
-  const ControllerFactory primary = make_controller_factory(spec.primary);
+  const ControllerFactory primary = make_controller_factory(
+      spec.arithmetic.empty() ? spec.primary : spec.primary + ",arithmetic=" + spec.arithmetic);
   SupervisorConfig config;
   config.apf = apf_params_cast<float>(load_apf_param_file(spec.apf_params).params);
   config.apf_clearance = spec.apf_clearance;

@@ -1,12 +1,13 @@
 // The supervisor (runtime/supervisor.hpp) around a primary controller with the APF fallback,
 // for `evade eval`:
-//   policy+apf:MODEL.safetensors,PARAMS.json[,clearance=M][,hold=N]
+//   policy+apf:MODEL.safetensors,PARAMS.json[,clearance=M][,hold=N][,arithmetic=strict|fma]
 //   supervised:KIND[:ARG],PARAMS.json[,clearance=M][,hold=N]   (any primary, e.g. "scripted")
 // policy+apf:M,P is supervised:policy:M,P. clearance=M enables rule 7 (APF below M metres of
-// robot-obstacle clearance), hold=N its hysteresis in cycles. In the simulator the inputs are
-// fresh every cycle (stamps = the cycle's time), so the watchdog fires only under injected
-// faults (evade eval --faults, eval/fault_injection.hpp); the other rules see exactly what the
-// robot would.
+// robot-obstacle clearance), hold=N its hysteresis in cycles; arithmetic= is the policy's
+// (policy:M,arithmetic=..., the bits of the firmware built in that arithmetic). In the simulator
+// the inputs are fresh every cycle (stamps = the cycle's time), so the watchdog fires only under
+// injected faults (evade eval --faults, eval/fault_injection.hpp); the other rules see exactly what
+// the robot would.
 #pragma once
 
 #include <atomic>
@@ -63,6 +64,7 @@ struct SupervisedSpec {
   float apf_clearance = -1.0f;  // rule 7 off
   int apf_hold_cycles = 10;
   double obstacle_age = -1.0;  // [s] supervisor's obstacle watchdog; < 0: SupervisorConfig's
+  std::string arithmetic;      // policy+apf only: the policy's arithmetic=strict|fma ("": strict)
 };
 
 // Parses the two syntaxes above. Returns false if `spec` is neither kind; throws

@@ -103,6 +103,11 @@ bool parse_firmware_spec(const std::string& spec, firmware::FirmwareConfig* out)
     throw std::invalid_argument(msg);
   }
   check_compiled_model(s.primary.substr(std::string("policy:").size()));
+  const char* compiled = policy_arithmetic_name(firmware::policy::kArithmetic);
+  if (!s.arithmetic.empty() && s.arithmetic != compiled)
+    throw std::invalid_argument("controller 'firmware': arithmetic '" + s.arithmetic +
+                                "', but the firmware is built with the " + compiled +
+                                " arithmetic (docs/arithmetic.md)");
   firmware::FirmwareConfig config =
       firmware_config(s.apf_params, s.apf_clearance, s.apf_hold_cycles, s.obstacle_age);
   if (filter) {

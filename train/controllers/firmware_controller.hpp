@@ -2,8 +2,10 @@
 //   firmware:MODEL.safetensors,PARAMS.json[,clearance=M][,hold=N][,filter[=FILTER.json]]
 // The same application code as on the robot (firmware_cycle: generated policy, supervisor, APF
 // fallback) with the host SIL HAL. The firmware is compiled with the generated code of the
-// shipped model, so MODEL must be that model (its content hash is checked); episode by episode
-// the outcomes equal `policy+apf:MODEL,PARAMS[,...]` (tests/test_firmware_sil.cpp). `filter`
+// shipped model in the fma arithmetic (firmware/CMakeLists.txt), so MODEL must be that model (its
+// content hash is checked) and an arithmetic= option must name the compiled one; episode by
+// episode the outcomes equal `policy+apf:MODEL,PARAMS[,...],arithmetic=fma`
+// (tests/test_firmware_sil.cpp). `filter`
 // enables the safety filter between the policy and the supervisor (FirmwareConfig::filter), with
 // FILTER.json's parameters or the defaults (= models/safety_filter.json); with the defaults the
 // outcomes equal `supervised:policy+filter:MODEL,PARAMS[,...]`.
