@@ -4,17 +4,22 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "controllers/obstacle_forecast.hpp"
 #include "controllers/oracle_controller.hpp"
 #include "evade/runtime/benchmark_spec.hpp"
 #include "evade/runtime/geometry.hpp"
 #include "evade/runtime/kinematics.hpp"
 #include "evade_cli_test_util.hpp"
 #include "eval/evaluator.hpp"
+#include "sim/rng.hpp"
 #include "sim/sim_state.hpp"
+#include "sim/task_sampler.hpp"
 
 namespace evade {
 namespace {
@@ -135,6 +140,140 @@ TEST(Oracle, RunsInsideTheFilterAndTheSupervisor) {
     const EvalReport r = run(spec, Dataset::k2d, spec::kEvalSeedBase, 2, 1);
     EXPECT_EQ(r.episodes.size(), 2u) << spec;
   }
+}
+
+// obstacle=observed forecasts the obstacle from the measured centres only: an episode whose motion
+// parameters are wrong (the true path it would otherwise read) gives the same commands bit for bit.
+TEST(Oracle, ObservedModeReadsNoTruePath) {
+  Rng episode = episode_rng(spec::kEvalSeedBase, 3);
+  const EpisodeSpec truth = sample_episode(Dataset::k2d, episode);
+  EpisodeSpec wrong = truth;
+  wrong.motion.angular_speed *= 0.5;
+  wrong.motion.phase += 1.0;
+  wrong.motion.semi_axis1 += 0.1;
+  ControllerFactory f;
+  ASSERT_TRUE(make_oracle_factory("oracle:" + kModel + ",obstacle=observed,horizon=20", &f));
+  std::unique_ptr<Controller> a = f(), b = f();
+  a->begin_episode(truth);
+  b->begin_episode(wrong);
+  RawInputs in = {};
+  for (int j = 0; j < ur5e::kNumJoints; ++j) in.q[j] = static_cast<float>(truth.q0[j]);
+  for (int k = 0; k < 3; ++k) in.target[k] = static_cast<float>(truth.target[k]);
+  in.obstacle_radius = static_cast<float>(truth.obstacle_radius);
+  in.obstacle_new = 1;
+  int differ = 0;
+  for (int k = 0; k < 40; ++k) {
+    double c[3];
+    truth.motion.nominal_position(k * spec::kControlDt, c);
+    for (int i = 0; i < 3; ++i) in.obstacle_centre[i] = static_cast<float>(c[i]);
+    double qa[ur5e::kNumJoints], qb[ur5e::kNumJoints];
+    a->step(in, qa);
+    b->step(in, qb);
+    for (int j = 0; j < ur5e::kNumJoints; ++j) differ += qa[j] != qb[j];
+  }
+  EXPECT_EQ(differ, 0);
+  // The same pair in obstacle=truth mode does read the path: some command differs.
+  ASSERT_TRUE(make_oracle_factory("oracle:" + kModel + ",horizon=20,search=always", &f));
+  a = f();
+  b = f();
+  a->begin_episode(truth);
+  b->begin_episode(wrong);
+  for (int k = 0; k < 40 && differ == 0; ++k) {
+    double c[3];
+    truth.motion.nominal_position(k * spec::kControlDt, c);
+    for (int i = 0; i < 3; ++i) in.obstacle_centre[i] = static_cast<float>(c[i]);
+    double qa[ur5e::kNumJoints], qb[ur5e::kNumJoints];
+    a->step(in, qa);
+    b->step(in, qb);
+    for (int j = 0; j < ur5e::kNumJoints; ++j) differ += qa[j] != qb[j];
+  }
+  EXPECT_GT(differ, 0);
+}
+
+TEST(Oracle, ObservedModeSpecErrors) {
+  EXPECT_EQ(
+      spec_error("oracle:" + kModel + ",obstacle=observed,forecast_window=25,margin_growth=0.1"),
+      "");
+  EXPECT_NE(spec_error("oracle:" + kModel + ",obstacle=future").find("obstacle='future'"),
+            std::string::npos);
+  EXPECT_NE(spec_error("oracle:" + kModel + ",forecast_window=5").find("forecast_window='5'"),
+            std::string::npos);
+}
+
+// The forecast on exact and on noisy paths of the benchmark's kinds.
+TEST(ObstacleForecast, LearnsCirclesAndLines) {
+  const double dt = spec::kControlDt;
+  auto circle = [](double t, double w, double out[3]) {
+    out[0] = 0.5 + 0.2 * std::cos(w * t + 0.3);
+    out[1] = 0.1 + 0.2 * std::sin(w * t + 0.3);
+    out[2] = 0.4 + 0.1 * t;
+  };
+  for (double w : {2.0, 4.0 * M_PI, 8.0 * M_PI}) {
+    ObstacleForecast f(40, dt);
+    for (int k = 0; k < 30; ++k) {
+      double c[3];
+      circle(k * dt, w, c);
+      f.add(c);
+    }
+    double p[3], truth[3];
+    f.predict(0.25, p);
+    circle(29 * dt + 0.25, w, truth);
+    const double err =
+        std::sqrt((p[0] - truth[0]) * (p[0] - truth[0]) + (p[1] - truth[1]) * (p[1] - truth[1]) +
+                  (p[2] - truth[2]) * (p[2] - truth[2]));
+    // The amplitude ridge biases slow turns, whose window holds a tenth of a circle (measured
+    // 2.0 cm at 2 rad/s); fast ones much less (0.6 cm at 4 pi rad/s).
+    EXPECT_LT(err, w < 5.0 ? 0.025 : 0.01) << "w " << w;
+    if (w > 5.0) {
+      EXPECT_TRUE(f.harmonic()) << "w " << w;
+    }
+  }
+  // A straight path at 2 m/s: forecast 0.2 s ahead within 1 mm, whichever model wins.
+  ObstacleForecast line(40, dt);
+  const double nan = std::nan("");
+  for (int k = 0; k < 30; ++k) {
+    const double c[3] = {0.1 + 2.0 * k * dt, -0.3, 0.5 - 0.5 * k * dt};
+    line.add(c);
+    const double bad[3] = {nan, 0.0, 0.0};
+    line.add(bad);  // skipped
+  }
+  EXPECT_EQ(line.samples(), 30);
+  double p[3];
+  line.predict(0.2, p);
+  EXPECT_NEAR(p[0], 0.1 + 2.0 * (29 * dt + 0.2), 1e-3);
+  EXPECT_NEAR(p[2], 0.5 - 0.5 * (29 * dt + 0.2), 1e-3);
+  // The benchmark's 5 mm measurement noise on a 4 pi rad/s circle, 0.2 s ahead (a tenth of a
+  // turn): within 5 cm on average once 40 samples are in, and far better than extrapolating the
+  // velocity (the slope over the last 8 samples), which cuts the chord.
+  Rng rng(11);
+  ObstacleForecast noisy(40, dt);
+  double sum = 0.0, sum_velocity = 0.0;
+  int n = 0;
+  std::vector<std::array<double, 3>> seen;
+  auto distance3 = [](const double* a, const double* b) {
+    return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                     (a[2] - b[2]) * (a[2] - b[2]));
+  };
+  for (int k = 0; k < 80; ++k) {
+    double c[3];
+    circle(k * dt, 4.0 * M_PI, c);
+    for (double& x : c) x += spec::kObstacleObsNoise * rng.normal();
+    noisy.add(c);
+    seen.push_back({c[0], c[1], c[2]});
+    if (k < 40) continue;
+    double q[3], truth[3], v[3];
+    noisy.predict(0.2, q);
+    circle(k * dt + 0.2, 4.0 * M_PI, truth);
+    for (int a = 0; a < 3; ++a) {
+      const double slope = (seen[k][a] - seen[k - 7][a]) / (7 * dt);
+      v[a] = seen[k][a] + 0.2 * slope;
+    }
+    sum += distance3(q, truth);
+    sum_velocity += distance3(v, truth);
+    ++n;
+  }
+  EXPECT_LT(sum / n, 0.05);
+  EXPECT_LT(sum, 0.5 * sum_velocity);
 }
 
 TEST(Oracle, StepWithoutEpisodeThrows) {

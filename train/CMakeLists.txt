@@ -27,6 +27,7 @@ add_library(evade_train STATIC
   controllers/apf_supervised_controller.cpp
   controllers/filter_controller.cpp
   controllers/oracle_controller.cpp
+  controllers/obstacle_forecast.cpp
   # apf/: APF parameter files and the Ceres fit
   apf/apf_params_file.cpp
   apf/apf_rollout.cpp

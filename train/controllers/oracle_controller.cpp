@@ -46,6 +46,7 @@ OracleController::OracleController(std::shared_ptr<const PreparedPolicy> guide,
                                    OracleOptions options)
     : guide_(std::move(guide)),
       options_(options),
+      forecast_(options.forecast_window, spec::kControlDt),
       obs_(static_cast<size_t>(guide_->view().obs_dim), 0.0f),
       scratch_(static_cast<size_t>(guide_->scratch_floats()), 0.0f) {
   reset();
@@ -99,6 +100,26 @@ void OracleController::begin_episode(const EpisodeSpec& episode) {
     est_.servo[j] = 0.0;
   }
   obs_state_reset(&est_.obs);
+  forecast_.reset();
+}
+
+void OracleController::forecast_centres(const RawInputs& in) {
+  const double measured[3] = {in.obstacle_centre[0], in.obstacle_centre[1], in.obstacle_centre[2]};
+  forecast_.add(measured);
+  const int last = std::min(k_ + options_.horizon + 1, static_cast<int>(centres_.size() / 3) - 1);
+  for (int a = 0; a < 3; ++a) centres_[3 * k_ + a] = measured[a];  // what the policy observes
+  for (int k = k_ + 1; k <= last; ++k)
+    forecast_.predict((k - k_) * spec::kControlDt, &centres_[3 * k]);
+  for (int k = k_; k < last; ++k) {
+    for (int s = 1; s <= spec::kSubsteps; ++s) {
+      double* c = &substeps_[3 * (spec::kSubsteps * k + s - 1)];
+      if (s == spec::kSubsteps) {
+        for (int a = 0; a < 3; ++a) c[a] = centres_[3 * (k + 1) + a];
+        continue;
+      }
+      forecast_.predict((k - k_) * spec::kControlDt + s * spec::kPhysicsDt, c);
+    }
+  }
 }
 
 void OracleController::guide_command(ModelState* s, int k, Command* u) {
@@ -200,7 +221,10 @@ double OracleController::rollout(const Candidate& c, std::vector<Command>* cmds)
       const double self = std::min(self_clearance(seg), floor_clearance(seg));
       if (clear <= 0.0 || self <= 0.0) return kContactTier + 1e3 * (t + sub / 5.0);
       min_clear = std::min(min_clear, clear);
-      violation = std::max(violation, (options_.margin - clear) / options_.margin);
+      // The margin grows with the look-ahead by margin_growth (a forecast's error grows with it).
+      const double margin =
+          options_.margin + options_.margin_growth * (t * spec::kControlDt + sub * spec::kPhysicsDt);
+      violation = std::max(violation, (margin - clear) / margin);
       violation = std::max(violation, (options_.self_margin - self) / options_.self_margin);
       if (sub < spec::kSubsteps) continue;
       const Vec3<double> ee = fk.frame[ur5e::kNumJoints].p;
@@ -233,6 +257,7 @@ void OracleController::step(const RawInputs& in, double qdot_cmd[kJ]) {
       if (std::isfinite(m)) est_.q[j] += options_.filter_gain * (m - est_.q[j]);
     }
   }
+  if (options_.observed_obstacle) forecast_centres(in);
   const int H = options_.horizon;
   std::vector<Command> cmds, best_cmds;
   Candidate guide;
@@ -400,9 +425,23 @@ bool make_oracle_factory(const std::string& spec, ControllerFactory* out) {
       else
         throw std::invalid_argument("controller 'oracle': search='" + value +
                                     "' is not never, danger or always");
+    } else if (key == "obstacle") {
+      if (value == "truth")
+        options.observed_obstacle = false;
+      else if (value == "observed")
+        options.observed_obstacle = true;
+      else
+        throw std::invalid_argument("controller 'oracle': obstacle='" + value +
+                                    "' is not truth or observed");
+    } else if (key == "margin_growth") {
+      options.margin_growth = parse_double_value(key, value, 0.0, 10.0);
+    } else if (key == "forecast_window") {
+      options.forecast_window = parse_int_value(key, value, 12, 200);
     } else {
-      throw std::invalid_argument("controller 'oracle': unknown key '" + key +
-                                  "' (known: horizon, margin, candidates, rounds, search)");
+      throw std::invalid_argument(
+          "controller 'oracle': unknown key '" + key +
+          "' (known: horizon, margin, margin_growth, candidates, rounds, search, obstacle, "
+          "forecast_window)");
     }
   }
   std::shared_ptr<const PreparedPolicy> guide;

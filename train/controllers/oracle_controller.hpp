@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "controllers/controller.hpp"
+#include "controllers/obstacle_forecast.hpp"
 #include "evade/codegen/prepared_policy.hpp"
 #include "sim/rng.hpp"
 #include "sim/task_sampler.hpp"
@@ -41,11 +42,16 @@ enum class OracleSearch { kNever, kDanger, kAlways };
 struct OracleOptions {
   int horizon = 40;            // planning horizon [control steps] (0.4 s)
   double margin = 0.006;       // [m] obstacle clearance the plan keeps (action + joint noise)
+  double margin_growth = 0.0;  // [m/s] added to the margin per second of look-ahead
   double self_margin = 0.002;  // [m] self and floor clearance the plan keeps
   int candidates = 24;         // random perturbations per refinement round
   int rounds = 2;              // refinement rounds of the random search
   OracleSearch search = OracleSearch::kDanger;  // kDanger: when the guide's plan is unsafe
   double filter_gain = 0.27;  // weight of the measured q against the model's prediction
+  // false (obstacle=truth): the true future centres. true (obstacle=observed): forecast from the
+  // observed centres only (ObstacleForecast over forecast_window samples): not privileged.
+  bool observed_obstacle = false;
+  int forecast_window = 40;
 };
 
 // Episodes' oracle random streams: Rng::stream(episode.noise_seed, kOracleStream).
@@ -98,6 +104,9 @@ class OracleController : public Controller {
   bool have_episode_ = false;
   EpisodeSpec episode_;
   std::vector<double> centres_, substeps_;
+  // obstacle=observed: centres_ and substeps_ from step k_ on are this forecast's, every cycle.
+  void forecast_centres(const RawInputs& in);
+  ObstacleForecast forecast_;
   Rng rng_{0};
   int k_ = 0;  // control steps taken
   ModelState est_{};
@@ -109,8 +118,8 @@ class OracleController : public Controller {
 };
 
 // "oracle[:MODEL.safetensors][,key=value...]" (keys: horizon, margin, candidates, rounds,
-// search=never|danger|always). Returns false if spec is not an oracle spec; throws
-// std::invalid_argument naming the argument on a malformed one.
+// search=never|danger|always, obstacle=truth|observed, forecast_window). Returns false if spec is
+// not an oracle spec; throws std::invalid_argument naming the argument on a malformed one.
 bool make_oracle_factory(const std::string& spec, ControllerFactory* out);
 
 }  // namespace evade
