@@ -222,8 +222,8 @@ double OracleController::rollout(const Candidate& c, std::vector<Command>* cmds)
       if (clear <= 0.0 || self <= 0.0) return kContactTier + 1e3 * (t + sub / 5.0);
       min_clear = std::min(min_clear, clear);
       // The margin grows with the look-ahead by margin_growth (a forecast's error grows with it).
-      const double margin =
-          options_.margin + options_.margin_growth * (t * spec::kControlDt + sub * spec::kPhysicsDt);
+      const double margin = options_.margin + options_.margin_growth *
+                                                  (t * spec::kControlDt + sub * spec::kPhysicsDt);
       violation = std::max(violation, (margin - clear) / margin);
       violation = std::max(violation, (options_.self_margin - self) / options_.self_margin);
       if (sub < spec::kSubsteps) continue;
