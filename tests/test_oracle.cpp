@@ -142,8 +142,35 @@ TEST(Oracle, RunsInsideTheFilterAndTheSupervisor) {
   }
 }
 
+// Runs two oracles of `spec` side by side, one given the episode `a`, the other `b`, on the same
+// 40 cycles of inputs (the obstacle on a's path); the number of command entries that differ.
+int commands_differ(const std::string& spec, const EpisodeSpec& a, const EpisodeSpec& b) {
+  ControllerFactory f;
+  EXPECT_TRUE(make_oracle_factory(spec, &f));
+  std::unique_ptr<Controller> ca = f(), cb = f();
+  ca->begin_episode(a);
+  cb->begin_episode(b);
+  RawInputs in = {};
+  for (int j = 0; j < ur5e::kNumJoints; ++j) in.q[j] = static_cast<float>(a.q0[j]);
+  for (int k = 0; k < 3; ++k) in.target[k] = static_cast<float>(a.target[k]);
+  in.obstacle_radius = static_cast<float>(a.obstacle_radius);
+  in.obstacle_new = 1;
+  int differ = 0;
+  for (int k = 0; k < 40; ++k) {
+    double c[3];
+    a.motion.nominal_position(k * spec::kControlDt, c);
+    for (int i = 0; i < 3; ++i) in.obstacle_centre[i] = static_cast<float>(c[i]);
+    double qa[ur5e::kNumJoints], qb[ur5e::kNumJoints];
+    ca->step(in, qa);
+    cb->step(in, qb);
+    for (int j = 0; j < ur5e::kNumJoints; ++j) differ += qa[j] != qb[j];
+  }
+  return differ;
+}
+
 // obstacle=observed forecasts the obstacle from the measured centres only: an episode whose motion
-// parameters are wrong (the true path it would otherwise read) gives the same commands bit for bit.
+// parameters are wrong (the true path it would otherwise read) gives the same commands bit for
+// bit; in obstacle=truth mode the same pair does differ.
 TEST(Oracle, ObservedModeReadsNoTruePath) {
   Rng episode = episode_rng(spec::kEvalSeedBase, 3);
   const EpisodeSpec truth = sample_episode(Dataset::k2d, episode);
@@ -151,43 +178,8 @@ TEST(Oracle, ObservedModeReadsNoTruePath) {
   wrong.motion.angular_speed *= 0.5;
   wrong.motion.phase += 1.0;
   wrong.motion.semi_axis1 += 0.1;
-  ControllerFactory f;
-  ASSERT_TRUE(make_oracle_factory("oracle:" + kModel + ",obstacle=observed,horizon=20", &f));
-  std::unique_ptr<Controller> a = f(), b = f();
-  a->begin_episode(truth);
-  b->begin_episode(wrong);
-  RawInputs in = {};
-  for (int j = 0; j < ur5e::kNumJoints; ++j) in.q[j] = static_cast<float>(truth.q0[j]);
-  for (int k = 0; k < 3; ++k) in.target[k] = static_cast<float>(truth.target[k]);
-  in.obstacle_radius = static_cast<float>(truth.obstacle_radius);
-  in.obstacle_new = 1;
-  int differ = 0;
-  for (int k = 0; k < 40; ++k) {
-    double c[3];
-    truth.motion.nominal_position(k * spec::kControlDt, c);
-    for (int i = 0; i < 3; ++i) in.obstacle_centre[i] = static_cast<float>(c[i]);
-    double qa[ur5e::kNumJoints], qb[ur5e::kNumJoints];
-    a->step(in, qa);
-    b->step(in, qb);
-    for (int j = 0; j < ur5e::kNumJoints; ++j) differ += qa[j] != qb[j];
-  }
-  EXPECT_EQ(differ, 0);
-  // The same pair in obstacle=truth mode does read the path: some command differs.
-  ASSERT_TRUE(make_oracle_factory("oracle:" + kModel + ",horizon=20,search=always", &f));
-  a = f();
-  b = f();
-  a->begin_episode(truth);
-  b->begin_episode(wrong);
-  for (int k = 0; k < 40 && differ == 0; ++k) {
-    double c[3];
-    truth.motion.nominal_position(k * spec::kControlDt, c);
-    for (int i = 0; i < 3; ++i) in.obstacle_centre[i] = static_cast<float>(c[i]);
-    double qa[ur5e::kNumJoints], qb[ur5e::kNumJoints];
-    a->step(in, qa);
-    b->step(in, qb);
-    for (int j = 0; j < ur5e::kNumJoints; ++j) differ += qa[j] != qb[j];
-  }
-  EXPECT_GT(differ, 0);
+  EXPECT_EQ(commands_differ("oracle:" + kModel + ",obstacle=observed,horizon=20", truth, wrong), 0);
+  EXPECT_GT(commands_differ("oracle:" + kModel + ",horizon=20,search=always", truth, wrong), 0);
 }
 
 TEST(Oracle, ObservedModeSpecErrors) {

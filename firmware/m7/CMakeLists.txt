@@ -134,24 +134,16 @@ if(int8_dir)
     "EVADE_FIRMWARE_POLICY_HEADER=\"${int8_name}.hpp\""
     "EVADE_FIRMWARE_POLICY_GOLDEN_HEADER=\"${int8_name}_golden.hpp\"")
   target_compile_options(m4_firmware_int8 PRIVATE ${m4_flags} ${warnings})
-  add_executable(evade_fw_m4_app_int8.elf app_main.cpp $<TARGET_OBJECTS:m4_firmware_int8>
-                                          $<TARGET_OBJECTS:m4_board>)
-  target_include_directories(evade_fw_m4_app_int8.elf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(evade_fw_m4_app_int8.elf PRIVATE m4_firmware_int8)
-  target_compile_options(evade_fw_m4_app_int8.elf PRIVATE ${m4_flags} ${warnings})
-  target_link_options(evade_fw_m4_app_int8.elf PRIVATE ${m4_flags}
-                      -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld ${no_heap_link_options})
-  set_target_properties(evade_fw_m4_app_int8.elf PROPERTIES
-                        LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
-  add_executable(evade_fw_m4_check_int8.elf check_main.cpp ${fw}/replay/replay.cpp
-                                            $<TARGET_OBJECTS:m4_firmware_int8>
-                                            $<TARGET_OBJECTS:m4_board>)
-  target_include_directories(evade_fw_m4_check_int8.elf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(evade_fw_m4_check_int8.elf PRIVATE m4_firmware_int8)
-  target_compile_options(evade_fw_m4_check_int8.elf PRIVATE ${m4_flags} ${warnings})
-  target_link_options(evade_fw_m4_check_int8.elf PRIVATE ${m4_flags}
-                      -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld ${no_heap_link_options})
-  set_target_properties(evade_fw_m4_check_int8.elf PROPERTIES
-                        LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
+  function(m4_int8_image name)
+    add_executable(${name}.elf ${ARGN} $<TARGET_OBJECTS:m4_firmware_int8> $<TARGET_OBJECTS:m4_board>)
+    target_include_directories(${name}.elf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(${name}.elf PRIVATE m4_firmware_int8)
+    target_compile_options(${name}.elf PRIVATE ${m4_flags} ${warnings})
+    target_link_options(${name}.elf PRIVATE ${m4_flags} -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld
+                        ${no_heap_link_options})
+    set_target_properties(${name}.elf PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
+  endfunction()
+  m4_int8_image(evade_fw_m4_app_int8 app_main.cpp)
+  m4_int8_image(evade_fw_m4_check_int8 check_main.cpp ${fw}/replay/replay.cpp)
 endif()
 set_target_properties(evade_fw_m7_heap_canary.elf PROPERTIES EXCLUDE_FROM_ALL ON)
