@@ -123,6 +123,10 @@ void OracleController::forecast_centres(const RawInputs& in) {
 }
 
 void OracleController::guide_command(ModelState* s, int k, Command* u) {
+  if (options_.hold_guide && k > k_) {  // guide=hold: the policy's command now, held
+    *u = held_;
+    return;
+  }
   RawInputs in{};
   for (int j = 0; j < kJ; ++j) in.q[j] = static_cast<float>(s->q[j]);
   for (int a = 0; a < 3; ++a) {
@@ -136,6 +140,7 @@ void OracleController::guide_command(ModelState* s, int k, Command* u) {
   policy_eval(v, obs_.data(), action, scratch_.data());
   obs_state_record_action(&s->obs, action);
   for (int j = 0; j < kJ; ++j) (*u)[j] = clampv(static_cast<double>(action[j] * v.action_scale));
+  if (k == k_) held_ = *u;
 }
 
 void OracleController::retreat_command(const double q[kJ], int k, Command* u) const {
@@ -210,6 +215,7 @@ double OracleController::rollout(const Candidate& c, std::vector<Command>* cmds)
         s.servo[j] += std::clamp(u[j] - s.servo[j], -kMaxDelta, kMaxDelta);
         s.q[j] += s.servo[j] * spec::kPhysicsDt;
       }
+      if (!options_.check_substeps && sub < spec::kSubsteps) continue;  // control steps only
       FkResult<double> fk;
       if (sub == spec::kSubsteps)
         forward_kinematics(s.q, &fk);
@@ -433,6 +439,22 @@ bool make_oracle_factory(const std::string& spec, ControllerFactory* out) {
       else
         throw std::invalid_argument("controller 'oracle': obstacle='" + value +
                                     "' is not truth or observed");
+    } else if (key == "substeps") {
+      if (value == "on")
+        options.check_substeps = true;
+      else if (value == "off")
+        options.check_substeps = false;
+      else
+        throw std::invalid_argument("controller 'oracle': substeps='" + value +
+                                    "' is not on or off");
+    } else if (key == "guide") {
+      if (value == "policy")
+        options.hold_guide = false;
+      else if (value == "hold")
+        options.hold_guide = true;
+      else
+        throw std::invalid_argument("controller 'oracle': guide='" + value +
+                                    "' is not policy or hold");
     } else if (key == "margin_growth") {
       options.margin_growth = parse_double_value(key, value, 0.0, 10.0);
     } else if (key == "forecast_window") {
@@ -440,7 +462,8 @@ bool make_oracle_factory(const std::string& spec, ControllerFactory* out) {
     } else {
       throw std::invalid_argument(
           "controller 'oracle': unknown key '" + key +
-          "' (known: horizon, margin, margin_growth, candidates, rounds, search, obstacle, "
+          "' (known: horizon, margin, margin_growth, candidates, rounds, search, obstacle, guide, "
+          "substeps, "
           "forecast_window)");
     }
   }

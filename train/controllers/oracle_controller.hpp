@@ -52,6 +52,12 @@ struct OracleOptions {
   // observed centres only (ObstacleForecast over forecast_window samples): not privileged.
   bool observed_obstacle = false;
   int forecast_window = 40;
+  // guide=hold: plans continue with the guide's command of this cycle held constant instead of
+  // the guide policy's closed-loop rollout (one policy evaluation per plan instead of one per step:
+  // what a cheap planning filter could afford).
+  bool hold_guide = false;
+  // substeps=off: plans are checked for contact at the control steps only (5x fewer kinematics).
+  bool check_substeps = true;
 };
 
 // Episodes' oracle random streams: Rng::stream(episode.noise_seed, kOracleStream).
@@ -111,6 +117,7 @@ class OracleController : public Controller {
   int k_ = 0;  // control steps taken
   ModelState est_{};
   std::vector<Command> best_;  // commands of the last executed plan, from step k_ - 1
+  Command held_{};             // guide=hold: the guide's command at step k_
   std::vector<float> obs_, scratch_;
   FkResult<float> fk_{};
   long long cycles_ = 0, searches_ = 0, rollouts_ = 0;
