@@ -190,6 +190,9 @@ TEST(Oracle, ObservedModeSpecErrors) {
             std::string::npos);
   EXPECT_NE(spec_error("oracle:" + kModel + ",forecast_window=5").find("forecast_window='5'"),
             std::string::npos);
+  EXPECT_EQ(spec_error("oracle:" + kModel + ",guide=hold,substeps=off"), "");
+  EXPECT_NE(spec_error("oracle:" + kModel + ",guide=apf").find("guide='apf'"), std::string::npos);
+  EXPECT_NE(spec_error("oracle:" + kModel + ",substeps=2").find("substeps='2'"), std::string::npos);
 }
 
 // The forecast on exact and on noisy paths of the benchmark's kinds.
