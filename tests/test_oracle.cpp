@@ -193,6 +193,9 @@ TEST(Oracle, ObservedModeSpecErrors) {
   EXPECT_EQ(spec_error("oracle:" + kModel + ",guide=hold,substeps=off"), "");
   EXPECT_NE(spec_error("oracle:" + kModel + ",guide=apf").find("guide='apf'"), std::string::npos);
   EXPECT_NE(spec_error("oracle:" + kModel + ",substeps=2").find("substeps='2'"), std::string::npos);
+  EXPECT_EQ(spec_error("oracle:" + kModel + ",obstacle=observed,forecast=turn"), "");
+  EXPECT_NE(spec_error("oracle:" + kModel + ",forecast=kalman").find("forecast='kalman'"),
+            std::string::npos);
 }
 
 // The forecast on exact and on noisy paths of the benchmark's kinds.

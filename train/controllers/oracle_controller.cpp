@@ -8,6 +8,7 @@
 #include "evade/runtime/benchmark_spec.hpp"
 #include "evade/runtime/policy_eval.hpp"
 #include "evade/runtime/robot_geometry.hpp"
+#include "evade/runtime/safety_filter.hpp"
 
 namespace evade {
 
@@ -101,15 +102,39 @@ void OracleController::begin_episode(const EpisodeSpec& episode) {
   }
   obs_state_reset(&est_.obs);
   forecast_.reset();
+  obs_state_reset(&turn_obs_);
 }
 
 void OracleController::forecast_centres(const RawInputs& in) {
   const double measured[3] = {in.obstacle_centre[0], in.obstacle_centre[1], in.obstacle_centre[2]};
-  forecast_.add(measured);
   const int last = std::min(k_ + options_.horizon + 1, static_cast<int>(centres_.size() / 3) - 1);
+  const int n = spec::kSubsteps * (last - k_);  // substeps to forecast
+  std::vector<Vec3<float>> turn;
+  if (options_.turn_forecast) {
+    // The safety filter's own predictor (runtime/safety_filter.hpp, step 4) at every substep.
+    SafetyFilterConfig cfg;
+    cfg.horizon_step = static_cast<float>(spec::kPhysicsDt);
+    float slope[3], pos[3], vel[3], acc[3];
+    obs_update_velocity(&turn_obs_, in.obstacle_centre, slope);
+    safety_filter_detail::fit_obstacle(turn_obs_, in.obstacle_centre, slope, cfg, pos, vel, acc);
+    turn.resize(static_cast<size_t>(std::max(n, 1)));
+    safety_filter_detail::predict_obstacle(pos, vel, acc, cfg, n, turn.data());
+  } else {
+    forecast_.add(measured);
+  }
+  // Forecast centre m substeps (2 ms each) after now.
+  auto predict = [&](int m, double* out) {
+    if (options_.turn_forecast) {
+      const Vec3<float>& c = turn[static_cast<size_t>(m - 1)];
+      out[0] = c.x;
+      out[1] = c.y;
+      out[2] = c.z;
+    } else {
+      forecast_.predict(m * spec::kPhysicsDt, out);
+    }
+  };
   for (int a = 0; a < 3; ++a) centres_[3 * k_ + a] = measured[a];  // what the policy observes
-  for (int k = k_ + 1; k <= last; ++k)
-    forecast_.predict((k - k_) * spec::kControlDt, &centres_[3 * k]);
+  for (int k = k_ + 1; k <= last; ++k) predict(spec::kSubsteps * (k - k_), &centres_[3 * k]);
   for (int k = k_; k < last; ++k) {
     for (int s = 1; s <= spec::kSubsteps; ++s) {
       double* c = &substeps_[3 * (spec::kSubsteps * k + s - 1)];
@@ -117,7 +142,7 @@ void OracleController::forecast_centres(const RawInputs& in) {
         for (int a = 0; a < 3; ++a) c[a] = centres_[3 * (k + 1) + a];
         continue;
       }
-      forecast_.predict((k - k_) * spec::kControlDt + s * spec::kPhysicsDt, c);
+      predict(spec::kSubsteps * (k - k_) + s, c);
     }
   }
 }
@@ -447,6 +472,14 @@ bool make_oracle_factory(const std::string& spec, ControllerFactory* out) {
       else
         throw std::invalid_argument("controller 'oracle': substeps='" + value +
                                     "' is not on or off");
+    } else if (key == "forecast") {
+      if (value == "harmonic")
+        options.turn_forecast = false;
+      else if (value == "turn")
+        options.turn_forecast = true;
+      else
+        throw std::invalid_argument("controller 'oracle': forecast='" + value +
+                                    "' is not harmonic or turn");
     } else if (key == "guide") {
       if (value == "policy")
         options.hold_guide = false;
@@ -463,7 +496,7 @@ bool make_oracle_factory(const std::string& spec, ControllerFactory* out) {
       throw std::invalid_argument(
           "controller 'oracle': unknown key '" + key +
           "' (known: horizon, margin, margin_growth, candidates, rounds, search, obstacle, guide, "
-          "substeps, "
+          "substeps, forecast, "
           "forecast_window)");
     }
   }

@@ -58,6 +58,9 @@ struct OracleOptions {
   bool hold_guide = false;
   // substeps=off: plans are checked for contact at the control steps only (5x fewer kinematics).
   bool check_substeps = true;
+  // forecast=turn (obstacle=observed): the safety filter's constant-turn-rate predictor from its
+  // 8-sample quadratic fit instead of ObstacleForecast (cheap, runtime code, shorter memory).
+  bool turn_forecast = false;
 };
 
 // Episodes' oracle random streams: Rng::stream(episode.noise_seed, kOracleStream).
@@ -113,6 +116,7 @@ class OracleController : public Controller {
   // obstacle=observed: centres_ and substeps_ from step k_ on are this forecast's, every cycle.
   void forecast_centres(const RawInputs& in);
   ObstacleForecast forecast_;
+  ObsState turn_obs_{};  // forecast=turn: the observed centres' history
   Rng rng_{0};
   int k_ = 0;  // control steps taken
   ModelState est_{};
