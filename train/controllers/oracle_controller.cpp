@@ -133,7 +133,11 @@ void OracleController::forecast_centres(const RawInputs& in) {
       forecast_.predict(m * spec::kPhysicsDt, out);
     }
   };
-  for (int a = 0; a < 3; ++a) centres_[3 * k_ + a] = measured[a];  // what the policy observes
+  // Now: what the policy observes (a non-finite measurement: the forecast of the last good ones).
+  if (std::isfinite(measured[0]) && std::isfinite(measured[1]) && std::isfinite(measured[2]))
+    for (int a = 0; a < 3; ++a) centres_[3 * k_ + a] = measured[a];
+  else if (!options_.turn_forecast && forecast_.samples() > 0)
+    forecast_.predict(0.0, &centres_[3 * k_]);
   for (int k = k_ + 1; k <= last; ++k) predict(spec::kSubsteps * (k - k_), &centres_[3 * k]);
   for (int k = k_; k < last; ++k) {
     for (int s = 1; s <= spec::kSubsteps; ++s) {
@@ -396,6 +400,18 @@ int parse_int_value(const std::string& key, const std::string& value, int lo, in
   return v;
 }
 
+// The index of `value` among `choices`; throws naming them ("search='x' is not never, danger or
+// always").
+int parse_choice_value(const std::string& key, const std::string& value,
+                       const std::vector<std::string>& choices) {
+  for (size_t i = 0; i < choices.size(); ++i)
+    if (value == choices[i]) return static_cast<int>(i);
+  std::string list;
+  for (size_t i = 0; i < choices.size(); ++i)
+    list += (i == 0 ? "" : (i + 1 == choices.size() ? " or " : ", ")) + choices[i];
+  throw std::invalid_argument("controller 'oracle': " + key + "='" + value + "' is not " + list);
+}
+
 double parse_double_value(const std::string& key, const std::string& value, double lo, double hi) {
   size_t used = 0;
   double v = 0.0;
@@ -447,47 +463,17 @@ bool make_oracle_factory(const std::string& spec, ControllerFactory* out) {
     } else if (key == "rounds") {
       options.rounds = parse_int_value(key, value, 0, 100);
     } else if (key == "search") {
-      if (value == "never")
-        options.search = OracleSearch::kNever;
-      else if (value == "danger")
-        options.search = OracleSearch::kDanger;
-      else if (value == "always")
-        options.search = OracleSearch::kAlways;
-      else
-        throw std::invalid_argument("controller 'oracle': search='" + value +
-                                    "' is not never, danger or always");
+      const int i = parse_choice_value(key, value, {"never", "danger", "always"});
+      options.search =
+          i == 0 ? OracleSearch::kNever : (i == 1 ? OracleSearch::kDanger : OracleSearch::kAlways);
     } else if (key == "obstacle") {
-      if (value == "truth")
-        options.observed_obstacle = false;
-      else if (value == "observed")
-        options.observed_obstacle = true;
-      else
-        throw std::invalid_argument("controller 'oracle': obstacle='" + value +
-                                    "' is not truth or observed");
+      options.observed_obstacle = parse_choice_value(key, value, {"truth", "observed"}) == 1;
     } else if (key == "substeps") {
-      if (value == "on")
-        options.check_substeps = true;
-      else if (value == "off")
-        options.check_substeps = false;
-      else
-        throw std::invalid_argument("controller 'oracle': substeps='" + value +
-                                    "' is not on or off");
+      options.check_substeps = parse_choice_value(key, value, {"off", "on"}) == 1;
     } else if (key == "forecast") {
-      if (value == "harmonic")
-        options.turn_forecast = false;
-      else if (value == "turn")
-        options.turn_forecast = true;
-      else
-        throw std::invalid_argument("controller 'oracle': forecast='" + value +
-                                    "' is not harmonic or turn");
+      options.turn_forecast = parse_choice_value(key, value, {"harmonic", "turn"}) == 1;
     } else if (key == "guide") {
-      if (value == "policy")
-        options.hold_guide = false;
-      else if (value == "hold")
-        options.hold_guide = true;
-      else
-        throw std::invalid_argument("controller 'oracle': guide='" + value +
-                                    "' is not policy or hold");
+      options.hold_guide = parse_choice_value(key, value, {"policy", "hold"}) == 1;
     } else if (key == "margin_growth") {
       options.margin_growth = parse_double_value(key, value, 0.0, 10.0);
     } else if (key == "forecast_window") {
