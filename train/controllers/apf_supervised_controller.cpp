@@ -164,7 +164,7 @@ bool parse_supervised_spec(const std::string& spec, SupervisedSpec* out) {
       s.arithmetic = value;
     } else {
       throw std::invalid_argument("controller '" + kind + "': unknown option '" + opt +
-                                  "' (known: clearance=M, hold=N, " + "obstacle_age=S" +
+                                  "' (known: clearance=M, hold=N, obstacle_age=S" +
                                   (prefix.empty() ? ")" : ", arithmetic=strict|fma)"));
     }
   }

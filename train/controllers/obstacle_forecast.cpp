@@ -76,56 +76,49 @@ void ObstacleForecast::add(const double centre[3]) {
 }
 
 ObstacleForecast::Fit ObstacleForecast::fit_line(int first, int last) const {
-  Fit f;
-  const int n = static_cast<int>(history_.size());
   first = std::max(first, last - kLineWindow + 1);
-  if (last < first) return f;
-  f.ok = true;
+  if (last < first) return Fit{};
+  Fit f;
   if (last == first) {
+    f.ok = true;
     for (int a = 0; a < 3; ++a) f.coef[a][0] = history_[static_cast<size_t>(last)][a];
     return f;
   }
-  double A[4][4] = {}, b[3][4] = {}, x[3][4] = {};
-  for (int i = first; i <= last; ++i) {
-    const double t = (i - (n - 1)) * dt_;
-    const double phi[2] = {1.0, t};
-    for (int r = 0; r < 2; ++r) {
-      for (int c = 0; c < 2; ++c) A[r][c] += phi[r] * phi[c];
-      for (int a = 0; a < 3; ++a) b[a][r] += phi[r] * history_[static_cast<size_t>(i)][a];
-    }
-  }
-  if (!solve4(A, b, x, 2)) return Fit{};
-  for (int a = 0; a < 3; ++a)
-    for (int r = 0; r < 2; ++r) f.coef[a][r] = x[a][r];
+  double residual;
+  fit_at(first, last, 2, 0.0, &f, &residual);
   return f;
 }
 
-bool ObstacleForecast::fit_harmonic_at(int first, int last, double w, Fit* f,
-                                       double* residual) const {
+bool ObstacleForecast::fit_at(int first, int last, int terms, double w, Fit* f,
+                              double* residual) const {
   const int n = static_cast<int>(history_.size());
   double A[4][4] = {}, b[3][4] = {}, x[3][4] = {};
   double xx = 0.0;
   for (int i = first; i <= last; ++i) {
     const std::array<double, 3>& c = history_[static_cast<size_t>(i)];
     const double t = (i - (n - 1)) * dt_;
-    const double phi[4] = {1.0, t, std::cos(w * t), std::sin(w * t)};
-    for (int r = 0; r < 4; ++r) {
-      for (int col = 0; col < 4; ++col) A[r][col] += phi[r] * phi[col];
+    const double phi[4] = {1.0, t, terms > 2 ? std::cos(w * t) : 0.0,
+                           terms > 2 ? std::sin(w * t) : 0.0};
+    for (int r = 0; r < terms; ++r) {
+      for (int col = 0; col < terms; ++col) A[r][col] += phi[r] * phi[col];
       for (int a = 0; a < 3; ++a) b[a][r] += phi[r] * c[a];
     }
     for (int a = 0; a < 3; ++a) xx += c[a] * c[a];
   }
-  A[2][2] += kAmplitudeRidge;
-  A[3][3] += kAmplitudeRidge;
-  if (!solve4(A, b, x, 4)) return false;
+  if (terms > 2) {
+    A[2][2] += kAmplitudeRidge;
+    A[3][3] += kAmplitudeRidge;
+  }
+  if (!solve4(A, b, x, terms)) return false;
   // Residual of the (ridge) least-squares fit: |X|^2 - sum_a x_a . b_a.
   *residual = xx;
   for (int a = 0; a < 3; ++a)
-    for (int r = 0; r < 4; ++r) *residual -= x[a][r] * b[a][r];
+    for (int r = 0; r < terms; ++r) *residual -= x[a][r] * b[a][r];
+  *f = Fit{};
   f->ok = true;
   f->w = w;
   for (int a = 0; a < 3; ++a)
-    for (int r = 0; r < 4; ++r) f->coef[a][r] = x[a][r];
+    for (int r = 0; r < terms; ++r) f->coef[a][r] = x[a][r];
   return true;
 }
 
@@ -139,7 +132,7 @@ ObstacleForecast::Fit ObstacleForecast::fit_harmonic(int first, int last) const 
   for (double w = kMinRate; w <= kMaxRate + 1e-9; w += kRateStep) {
     Fit f;
     double r;
-    if (fit_harmonic_at(first, last, w, &f, &r) && (!best.ok || r < best_residual)) {
+    if (fit_at(first, last, 4, w, &f, &r) && (!best.ok || r < best_residual)) {
       best = f;
       best_residual = r;
     }
@@ -151,8 +144,8 @@ ObstacleForecast::Fit ObstacleForecast::fit_harmonic(int first, int last) const 
     const double w1 = hi - g * (hi - lo), w2 = lo + g * (hi - lo);
     Fit f1, f2;
     double r1 = 1e300, r2 = 1e300;
-    fit_harmonic_at(first, last, w1, &f1, &r1);
-    fit_harmonic_at(first, last, w2, &f2, &r2);
+    fit_at(first, last, 4, w1, &f1, &r1);
+    fit_at(first, last, 4, w2, &f2, &r2);
     if (r1 < r2) {
       hi = w2;
     } else {

@@ -28,7 +28,7 @@ class ObstacleForecast {
   static constexpr double kMaxRate = 27.0;  // [rad/s], above the benchmark's 8 pi
   static constexpr double kRateStep = 0.25;
 
-  // window: samples of the harmonic fit (>= 12); dt: sample period [s].
+  // window: samples of the harmonic fit (at least 8); dt: sample period [s].
   ObstacleForecast(int window, double dt);
   void reset();
   // Appends the newest observed centre (non-finite samples are skipped).
@@ -49,8 +49,9 @@ class ObstacleForecast {
   // Fits over samples [first, last] (indices into history_, last = newest used).
   Fit fit_line(int first, int last) const;
   Fit fit_harmonic(int first, int last) const;
-  // The harmonic fit at rate w; false if singular.
-  bool fit_harmonic_at(int first, int last, double w, Fit* f, double* residual) const;
+  // Least squares over samples [first, last] on the first `terms` of {1, t, cos wt, sin wt}
+  // (2: the line, 4: the harmonic, with the amplitude ridge); false if singular.
+  bool fit_at(int first, int last, int terms, double w, Fit* f, double* residual) const;
   static void eval(const Fit& f, bool harmonic, double t, double out[3]);
   static bool plausible(const Fit& f);
   void refit();

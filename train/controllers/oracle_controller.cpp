@@ -109,7 +109,6 @@ void OracleController::forecast_centres(const RawInputs& in) {
   const double measured[3] = {in.obstacle_centre[0], in.obstacle_centre[1], in.obstacle_centre[2]};
   const int last = std::min(k_ + options_.horizon + 1, static_cast<int>(centres_.size() / 3) - 1);
   const int n = spec::kSubsteps * (last - k_);  // substeps to forecast
-  std::vector<Vec3<float>> turn;
   if (options_.turn_forecast) {
     // The safety filter's own predictor (runtime/safety_filter.hpp, step 4) at every substep.
     SafetyFilterConfig cfg;
@@ -117,15 +116,15 @@ void OracleController::forecast_centres(const RawInputs& in) {
     float slope[3], pos[3], vel[3], acc[3];
     obs_update_velocity(&turn_obs_, in.obstacle_centre, slope);
     safety_filter_detail::fit_obstacle(turn_obs_, in.obstacle_centre, slope, cfg, pos, vel, acc);
-    turn.resize(static_cast<size_t>(std::max(n, 1)));
-    safety_filter_detail::predict_obstacle(pos, vel, acc, cfg, n, turn.data());
+    turn_.resize(static_cast<size_t>(std::max(n, 1)));
+    safety_filter_detail::predict_obstacle(pos, vel, acc, cfg, n, turn_.data());
   } else {
     forecast_.add(measured);
   }
   // Forecast centre m substeps (2 ms each) after now.
   auto predict = [&](int m, double* out) {
     if (options_.turn_forecast) {
-      const Vec3<float>& c = turn[static_cast<size_t>(m - 1)];
+      const Vec3<float>& c = turn_[static_cast<size_t>(m - 1)];
       out[0] = c.x;
       out[1] = c.y;
       out[2] = c.z;

@@ -116,7 +116,8 @@ class OracleController : public Controller {
   // obstacle=observed: centres_ and substeps_ from step k_ on are this forecast's, every cycle.
   void forecast_centres(const RawInputs& in);
   ObstacleForecast forecast_;
-  ObsState turn_obs_{};  // forecast=turn: the observed centres' history
+  ObsState turn_obs_{};            // forecast=turn: the observed centres' history
+  std::vector<Vec3<float>> turn_;  // forecast=turn: its centres at every substep ahead
   Rng rng_{0};
   int k_ = 0;  // control steps taken
   ModelState est_{};
@@ -128,9 +129,10 @@ class OracleController : public Controller {
   double last_score_ = 0.0;
 };
 
-// "oracle[:MODEL.safetensors][,key=value...]" (keys: horizon, margin, candidates, rounds,
-// search=never|danger|always, obstacle=truth|observed, forecast_window). Returns false if spec is
-// not an oracle spec; throws std::invalid_argument naming the argument on a malformed one.
+// "oracle[:MODEL.safetensors][,key=value...]" (keys: horizon, margin, margin_growth, candidates,
+// rounds, search=never|danger|always, obstacle=truth|observed, forecast_window,
+// forecast=harmonic|turn, guide=policy|hold, substeps=on|off). Returns false if spec is not an
+// oracle spec; throws std::invalid_argument naming the argument on a malformed one.
 bool make_oracle_factory(const std::string& spec, ControllerFactory* out);
 
 }  // namespace evade
