@@ -15,6 +15,8 @@ target_link_libraries(evade-bench PRIVATE evade_shipped_policy evade_shipped_pol
                                           evade_shipped_policy_fma evade_shipped_policy_int8)
 set_source_files_properties(bench_policy.cpp PROPERTIES COMPILE_DEFINITIONS
                             EVADE_BENCH_POLICY_MODEL="${CMAKE_SOURCE_DIR}/models/policy.safetensors")
+set_source_files_properties(bench_safety_filter.cpp PROPERTIES COMPILE_DEFINITIONS
+                            EVADE_BENCH_PLANNING_PARAMS="${CMAKE_SOURCE_DIR}/models/safety_filter_planning.json")
 evade_warnings(evade-bench)
 # BM_SacUpdateRooflineDnnl (bench_sac_bf16.cpp): the update's products on oneDNN in fp32 and bf16,
 # built when Debian's libdnnl-dev is there (scripts/setup.sh installs it).

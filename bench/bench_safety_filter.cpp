@@ -3,8 +3,15 @@
 // runs the Hildreth solve (counters: rows, acted). Arg = case: 0 forearm (1 row), 1 wrist
 // (2-3 rows), 2 elbow and forearm. BM_SafetyFilterFar: obstacle far away (pass-through), the
 // floor of the cost (kinematics + capsule distances). Goal (issue 14): <= 2 us per cycle.
+// BM_SafetyFilterPlanning: the planning mode with models/safety_filter_planning.json after 45
+// cycles of an obstacle circling at 12 rad/s (the harmonic forecast's full window); Arg 0: the
+// circle sweeps through the forearm, so the held plan fails and every backup plan is simulated
+// (the worst case); Arg 1: the circle 1 m away (forecast + the held plan's rollout only).
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
+#include "evade/codegen/safety_filter_params.hpp"
 #include "evade/runtime/safety_filter.hpp"
 
 namespace {
@@ -52,12 +59,12 @@ Case make_case(int capsule, float t, float radius) {
   return c;
 }
 
-void run(benchmark::State& bs, const Case& c) {
-  const SafetyFilterConfig cfg;  // the defaults = models/safety_filter.json
+void run(benchmark::State& bs, const Case& c,
+         const SafetyFilterConfig& cfg = SafetyFilterConfig{}) {
   SafetyFilterState st = c.state;
   long long rows = 0, acted = 0, n = 0;
   for (auto _ : bs) {
-    st = c.state;  // the same cycle again (a struct copy, ~150 bytes)
+    st = c.state;  // the same cycle again (a struct copy, ~1.5 KB)
     const SafetyFilterOutput out = evade::safety_filter_step(cfg, &st, c.in);
     benchmark::DoNotOptimize(out);
     rows += out.active_constraints;
@@ -81,5 +88,46 @@ void BM_SafetyFilterFar(benchmark::State& bs) {
   run(bs, c);
 }
 BENCHMARK(BM_SafetyFilterFar);
+
+const SafetyFilterConfig& planning_config() {
+  static const SafetyFilterConfig cfg =
+      evade::load_safety_filter_param_file(EVADE_BENCH_PLANNING_PARAMS);
+  return cfg;
+}
+
+// 45 cycles of an obstacle on a circle (radius 0.15 m, 12 rad/s, in the x-z plane) centred
+// `offset` metres from the forearm's middle along -z, the nominal command held.
+Case make_planning_case(float offset) {
+  const SafetyFilterConfig& cfg = planning_config();
+  Case c;
+  evade::safety_filter_reset(&c.state, cfg);
+  evade::Frame<float> frame[evade::ur5e::kNumLinks];
+  evade::link_frames(kHome, frame);
+  const evade::Segment<float> seg = evade::capsule_segment(frame, 4);
+  const evade::Vec3<float> mid = 0.5f * (seg.a + seg.b);
+  for (int j = 0; j < kJ; ++j) {
+    c.in.raw.q[j] = kHome[j];
+    c.nominal[j] = (j % 2 ? -0.3f : 0.3f);
+  }
+  c.in.raw.target[0] = 0.5f, c.in.raw.target[1] = -0.3f, c.in.raw.target[2] = 0.3f;
+  c.in.raw.obstacle_radius = 0.06f;
+  c.in.qdot_nominal = c.nominal;
+  for (int i = 0; i < 45; ++i) {
+    const float a = 12.0f * 0.01f * static_cast<float>(i - 44);
+    c.in.raw.obstacle_centre[0] = mid.x + 0.15f * std::cos(a);
+    c.in.raw.obstacle_centre[1] = mid.y;
+    c.in.raw.obstacle_centre[2] = (mid.z - offset) + 0.15f * std::sin(a);
+    for (int j = 0; j < kJ; ++j) c.state.velocity[j] = c.nominal[j];
+    if (i < 44) evade::safety_filter_step(cfg, &c.state, c.in);
+  }
+  for (int j = 0; j < kJ; ++j) c.state.velocity[j] = c.nominal[j];
+  return c;
+}
+
+void BM_SafetyFilterPlanning(benchmark::State& bs) {
+  static const Case cases[2] = {make_planning_case(0.15f), make_planning_case(1.0f)};
+  run(bs, cases[bs.range(0)], planning_config());
+}
+BENCHMARK(BM_SafetyFilterPlanning)->Arg(0)->Arg(1);
 
 }  // namespace

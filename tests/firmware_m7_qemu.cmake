@@ -1,6 +1,6 @@
 # CTest firmware_m7_qemu (cmake -P): runs the Cortex-M7 check image in QEMU mps2-an500 and the same
 # checks on the host (evade-firmware-replay), and requires identical golden and replay lines
-# (output hashes; also with the safety filter) and a passing exit status from both. Under -icount shift=0 QEMU advances its
+# (output hashes; also with the safety filter, projection and planning mode) and a passing exit status from both. Under -icount shift=0 QEMU advances its
 # clock 1 ns per instruction, so the image's calibration loop (2,000,000 instructions) must read
 # 50,000 SysTick ticks (25 MHz): then ticks x 40 = instructions, and the timing line gives the
 # instruction count of the control cycle.
@@ -43,7 +43,7 @@ endif()
 if(NOT target_rc EQUAL 0)
   string(APPEND failed "target exit status ${target_rc}; ")
 endif()
-foreach(prefix "golden: " "replay: " "filter: ")
+foreach(prefix "golden: " "replay: " "filter: " "planning: ")
   line_of("${host}" "${prefix}" h)
   line_of("${target}" "${prefix}" t)
   if(h STREQUAL "" OR NOT h STREQUAL t)
@@ -67,6 +67,15 @@ if(ftiming MATCHES "cycle max_ticks ([0-9]+) mean_ticks ([0-9]+) filter max_tick
   math(EXPR fmax "${CMAKE_MATCH_3} * 40")
   math(EXPR fmean "${CMAKE_MATCH_4} * 40")
   message("control cycle with the safety filter on target: max ${cmax} instructions, mean ${cmean}; "
+          "the filter alone: max ${fmax}, mean ${fmean} (+-40)")
+endif()
+line_of("${target}" "planning_timing: " ptiming)
+if(ptiming MATCHES "cycle max_ticks ([0-9]+) mean_ticks ([0-9]+) filter max_ticks ([0-9]+) mean_ticks ([0-9]+)")
+  math(EXPR cmax "${CMAKE_MATCH_1} * 40")
+  math(EXPR cmean "${CMAKE_MATCH_2} * 40")
+  math(EXPR fmax "${CMAKE_MATCH_3} * 40")
+  math(EXPR fmean "${CMAKE_MATCH_4} * 40")
+  message("control cycle with the planning filter on target: max ${cmax} instructions, mean ${cmean}; "
           "the filter alone: max ${fmax}, mean ${fmean} (+-40)")
 endif()
 line_of("${host}" "filter: " hfilter)

@@ -11,5 +11,5 @@ else()
 endif()
 # The predictive safety filter (issue 14, item 3).
 evade_add_test(test_safety_filter
-  SOURCES test_safety_filter.cpp
+  SOURCES test_safety_filter.cpp test_crossing_planner.cpp
   LIBS evade::runtime)

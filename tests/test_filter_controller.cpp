@@ -19,7 +19,9 @@ namespace {
 const char* kGoodParams = R"({"params": {"activation_distance": 0.1, "margin": 0.02,
   "lag": 0.005, "horizon_step": 0.01, "horizons": 3, "escape": 0.25, "predictor": 1,
   "fit_window": 6, "max_turn_rate": 40, "max_obstacle_speed": 10, "max_dual": 100,
-  "sweeps": 20, "recovery_cycles": 3}})";
+  "sweeps": 20, "recovery_cycles": 3, "planner": 1, "plan_horizon": 20, "plan_margin": 0.03,
+  "plan_margin_growth": 0.1, "forecast_window": 30, "forecast_rate_step": 0.5,
+  "forecast_refine": 8}})";
 
 class ScratchFile {
  public:
@@ -82,6 +84,13 @@ TEST(FilterController, ReadsAGoodParameterFile) {
   EXPECT_EQ(c.fit_window, 6);
   EXPECT_EQ(c.sweeps, 20);
   EXPECT_EQ(c.recovery_cycles, 3);
+  EXPECT_EQ(c.planner, 1);
+  EXPECT_EQ(c.plan_horizon, 20);
+  EXPECT_EQ(c.plan_margin, 0.03f);
+  EXPECT_EQ(c.plan_margin_growth, 0.1f);
+  EXPECT_EQ(c.forecast_window, 30);
+  EXPECT_EQ(c.forecast_rate_step, 0.5f);
+  EXPECT_EQ(c.forecast_refine, 8);
   // Round trip through the writer.
   const nlohmann::json j = {{"params", safety_filter_params_to_json(c)}};
   ScratchFile g(j.dump());
@@ -90,6 +99,8 @@ TEST(FilterController, ReadsAGoodParameterFile) {
   EXPECT_EQ(d.max_dual, c.max_dual);
   EXPECT_EQ(d.fit_window, c.fit_window);
   EXPECT_EQ(d.sweeps, c.sweeps);
+  EXPECT_EQ(d.planner, c.planner);
+  EXPECT_EQ(d.forecast_rate_step, c.forecast_rate_step);
 }
 
 TEST(FilterController, TheShippedParameterFileLoads) {

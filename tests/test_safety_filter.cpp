@@ -84,6 +84,29 @@ TEST(SafetyFilter, FarAwayPassesTheNominalCommandBitForBit) {
   }
 }
 
+// The planning mode: near the start pose, with a far obstacle and a command the held plan can
+// follow (inside the benchmark's box, clear of itself), the nominal command bit for bit.
+TEST(SafetyFilter, PlanningModeFarAwayPassesTheNominalCommandBitForBit) {
+  SafetyFilterConfig cfg;
+  cfg.planner = 1;
+  SafetyFilterState st;
+  safety_filter_reset(&st, cfg);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> uq(-0.2f, 0.2f), uv(-0.3f, 0.3f);
+  for (int i = 0; i < 200; ++i) {
+    float q[kJ], nominal[kJ];
+    for (int j = 0; j < kJ; ++j) {
+      q[j] = kHome[j] + uq(rng);
+      nominal[j] = uv(rng);
+    }
+    const RawInputs raw = inputs_at(q, 5.0f, 5.0f, 5.0f, 0.08f);
+    const SafetyFilterOutput out = run_steps(cfg, &st, raw, nominal);
+    ASSERT_EQ(std::memcmp(out.qdot, nominal, sizeof nominal), 0) << "cycle " << i;
+    EXPECT_FALSE(out.acted);
+    EXPECT_EQ(out.active_constraints, 0);  // no backup plan tried
+  }
+}
+
 // A link moving away from a near obstacle needs no change: rows exist but r satisfies them.
 TEST(SafetyFilter, NearButMovingAwayPassesBitForBit) {
   SafetyFilterConfig cfg;
@@ -180,8 +203,10 @@ TEST(SafetyFilter, HeadOnApproachMeetsTheBarrierConditionAfterTheSolve) {
 // Closed loop on the velocity model: a zero nominal command, an obstacle sweeping into the
 // forearm at 0.6 m/s. Unfiltered the arm is hit; filtered it keeps clear.
 TEST(SafetyFilter, ClosedLoopKeepsAnApproachingObstacleOff) {
-  for (const bool filtered : {false, true}) {
+  for (const int mode : {-1, 0, 1}) {  // unfiltered, projection, planning
+    const bool filtered = mode >= 0;
     SafetyFilterConfig cfg;
+    cfg.planner = mode > 0 ? 1 : 0;
     SafetyFilterState st;
     safety_filter_reset(&st, cfg);
     float q[kJ];
@@ -378,58 +403,67 @@ float garbage(std::mt19937& rng) {
   return f;
 }
 
+// Both modes: the projection (planner 0) and the planning mode (planner 1, which also reads the
+// target).
 TEST(SafetyFilter, RandomGarbageGivesAFiniteCommandThatRampsToAStop) {
-  SafetyFilterConfig cfg;
-  SafetyFilterState st;
-  safety_filter_reset(&st, cfg);
-  std::mt19937 rng(99);
-  const float max_delta = cfg.max_accel * cfg.dt;
-  int stops = 0;
-  for (int i = 0; i < 20000; ++i) {
-    RawInputs raw = inputs_at(kHome, 0.4f, -0.15f, 0.45f, 0.06f);
-    float nominal[kJ] = {1.0f, -1.0f, 0.5f, 2.0f, -3.0f, 0.1f};
-    // Corrupt a random subset of the inputs, sometimes the state, sometimes drop the command.
-    float* fields[] = {&raw.q[0],
-                       &raw.q[1],
-                       &raw.q[2],
-                       &raw.q[3],
-                       &raw.q[4],
-                       &raw.q[5],
-                       &raw.obstacle_centre[0],
-                       &raw.obstacle_centre[1],
-                       &raw.obstacle_centre[2],
-                       &raw.obstacle_radius,
-                       &nominal[0],
-                       &nominal[1],
-                       &nominal[2],
-                       &nominal[3],
-                       &nominal[4],
-                       &nominal[5]};
-    const int hits = 1 + static_cast<int>(rng() % 3);
-    for (int h = 0; h < hits; ++h) *fields[rng() % 16] = garbage(rng);
-    if (rng() % 50 == 0) st.velocity[rng() % kJ] = garbage(rng);
-    const bool missing = rng() % 20 == 0;
-    float before[kJ];
-    for (int j = 0; j < kJ; ++j)
-      before[j] = std::fabs(st.velocity[j]) <= cfg.max_speed ? st.velocity[j] : 0.0f;
-    SafetyFilterInputs in{raw, missing ? nullptr : nominal};
-    const SafetyFilterOutput out = safety_filter_step(cfg, &st, in);
-    for (int j = 0; j < kJ; ++j) {
-      ASSERT_TRUE(std::isfinite(out.qdot[j])) << "cycle " << i;
-      ASSERT_TRUE(std::isfinite(st.velocity[j])) << "cycle " << i;
-      ASSERT_LE(std::fabs(st.velocity[j]), cfg.max_speed);
-    }
-    if (out.flags & kSfStop) {
-      ++stops;
-      const bool reset = out.flags & kSfStateReset;
+  for (int planner : {0, 1}) {
+    SafetyFilterConfig cfg;
+    cfg.planner = planner;
+    SafetyFilterState st;
+    safety_filter_reset(&st, cfg);
+    std::mt19937 rng(99);
+    const float max_delta = cfg.max_accel * cfg.dt;
+    int stops = 0;
+    const int cycles = planner ? 5000 : 20000;
+    for (int i = 0; i < cycles; ++i) {
+      RawInputs raw = inputs_at(kHome, 0.4f, -0.15f, 0.45f, 0.06f);
+      float nominal[kJ] = {1.0f, -1.0f, 0.5f, 2.0f, -3.0f, 0.1f};
+      // Corrupt a random subset of the inputs, sometimes the state, sometimes drop the command.
+      float* fields[] = {&raw.q[0],
+                         &raw.q[1],
+                         &raw.q[2],
+                         &raw.q[3],
+                         &raw.q[4],
+                         &raw.q[5],
+                         &raw.obstacle_centre[0],
+                         &raw.obstacle_centre[1],
+                         &raw.obstacle_centre[2],
+                         &raw.obstacle_radius,
+                         &nominal[0],
+                         &nominal[1],
+                         &nominal[2],
+                         &nominal[3],
+                         &nominal[4],
+                         &nominal[5],
+                         &raw.target[0],
+                         &raw.target[1],
+                         &raw.target[2]};
+      const int hits = 1 + static_cast<int>(rng() % 3);
+      for (int h = 0; h < hits; ++h) *fields[rng() % 19] = garbage(rng);
+      if (rng() % 50 == 0) st.velocity[rng() % kJ] = garbage(rng);
+      const bool missing = rng() % 20 == 0;
+      float before[kJ];
+      for (int j = 0; j < kJ; ++j)
+        before[j] = std::fabs(st.velocity[j]) <= cfg.max_speed ? st.velocity[j] : 0.0f;
+      SafetyFilterInputs in{raw, missing ? nullptr : nominal};
+      const SafetyFilterOutput out = safety_filter_step(cfg, &st, in);
       for (int j = 0; j < kJ; ++j) {
-        const float from = reset ? 0.0f : before[j];
-        EXPECT_LE(std::fabs(out.qdot[j]), std::fabs(from)) << "cycle " << i;
-        EXPECT_LE(std::fabs(out.qdot[j] - from), max_delta * 1.0001f) << "cycle " << i;
+        ASSERT_TRUE(std::isfinite(out.qdot[j])) << "planner " << planner << " cycle " << i;
+        ASSERT_TRUE(std::isfinite(st.velocity[j])) << "planner " << planner << " cycle " << i;
+        ASSERT_LE(std::fabs(st.velocity[j]), cfg.max_speed);
+      }
+      if (out.flags & kSfStop) {
+        ++stops;
+        const bool reset = out.flags & kSfStateReset;
+        for (int j = 0; j < kJ; ++j) {
+          const float from = reset ? 0.0f : before[j];
+          EXPECT_LE(std::fabs(out.qdot[j]), std::fabs(from)) << "cycle " << i;
+          EXPECT_LE(std::fabs(out.qdot[j] - from), max_delta * 1.0001f) << "cycle " << i;
+        }
       }
     }
+    EXPECT_GT(stops, cycles / 2) << "planner " << planner;
   }
-  EXPECT_GT(stops, 10000);
 }
 
 // Under persistent bad input the command reaches zero and stays there.
@@ -473,29 +507,32 @@ TEST(SafetyFilter, NominalBeyondTheSpeedLimitIsClipped) {
 }
 
 TEST(SafetyFilter, SameInputsGiveTheSameBits) {
-  std::vector<float> first;
-  for (int pass = 0; pass < 2; ++pass) {
-    SafetyFilterConfig cfg;
-    SafetyFilterState st;
-    safety_filter_reset(&st, cfg);
-    std::mt19937 rng(5);
-    std::normal_distribution<float> noise(0.0f, 0.005f);
-    std::vector<float> outs;
-    for (int i = 0; i < 500; ++i) {
-      const float t = 0.01f * static_cast<float>(i);
-      const float ang = 12.0f * t;
-      const RawInputs raw =
-          inputs_at(kHome, 0.45f + 0.15f * std::cos(ang) + noise(rng),
-                    -0.15f + 0.15f * std::sin(ang) + noise(rng), 0.45f + noise(rng), 0.07f);
-      const float nominal[kJ] = {0.5f, -0.5f, 0.3f, 0.2f, -0.1f, 0.0f};
-      const SafetyFilterOutput out = run_steps(cfg, &st, raw, nominal);
-      outs.insert(outs.end(), out.qdot, out.qdot + kJ);
-      outs.push_back(out.min_clearance);
-    }
-    if (pass == 0) {
-      first = outs;
-    } else {
-      ASSERT_EQ(std::memcmp(first.data(), outs.data(), first.size() * sizeof(float)), 0);
+  for (int planner : {0, 1}) {
+    std::vector<float> first;
+    for (int pass = 0; pass < 2; ++pass) {
+      SafetyFilterConfig cfg;
+      cfg.planner = planner;
+      SafetyFilterState st;
+      safety_filter_reset(&st, cfg);
+      std::mt19937 rng(5);
+      std::normal_distribution<float> noise(0.0f, 0.005f);
+      std::vector<float> outs;
+      for (int i = 0; i < 500; ++i) {
+        const float t = 0.01f * static_cast<float>(i);
+        const float ang = 12.0f * t;
+        const RawInputs raw =
+            inputs_at(kHome, 0.45f + 0.15f * std::cos(ang) + noise(rng),
+                      -0.15f + 0.15f * std::sin(ang) + noise(rng), 0.45f + noise(rng), 0.07f);
+        const float nominal[kJ] = {0.5f, -0.5f, 0.3f, 0.2f, -0.1f, 0.0f};
+        const SafetyFilterOutput out = run_steps(cfg, &st, raw, nominal);
+        outs.insert(outs.end(), out.qdot, out.qdot + kJ);
+        outs.push_back(out.min_clearance);
+      }
+      if (pass == 0) {
+        first = outs;
+      } else {
+        ASSERT_EQ(std::memcmp(first.data(), outs.data(), first.size() * sizeof(float)), 0);
+      }
     }
   }
 }

@@ -31,6 +31,11 @@ evade_add_test(test_oracle
   SOURCES test_oracle.cpp
   LIBS evade::train)
 add_dependencies(test_oracle evade)
+# The runtime's harmonic forecast and crossing planner (the safety filter's planning mode)
+# against the oracle's double forecast they port, and in closed loop.
+evade_add_test(test_harmonic_forecast
+  SOURCES test_harmonic_forecast.cpp
+  LIBS evade::train)
 # Perception profiles, measurement stamps and the rich_stamped observation (issue 15).
 evade_add_test(test_perception
   SOURCES test_perception.cpp

@@ -154,8 +154,15 @@ const FilterField kFilterFields[] = {
     {"max_obstacle_radius", &SafetyFilterConfig::max_obstacle_radius, nullptr, "m"},
     {"max_obstacle_speed", &SafetyFilterConfig::max_obstacle_speed, nullptr, "m/s"},
     {"max_turn_rate", &SafetyFilterConfig::max_turn_rate, nullptr, "rad/s"},
+    {"planner", nullptr, &SafetyFilterConfig::planner, ""},
+    {"plan_horizon", nullptr, &SafetyFilterConfig::plan_horizon, ""},
+    {"plan_margin", &SafetyFilterConfig::plan_margin, nullptr, "m"},
+    {"plan_margin_growth", &SafetyFilterConfig::plan_margin_growth, nullptr, "m/s"},
+    {"forecast_window", nullptr, &SafetyFilterConfig::forecast_window, ""},
+    {"forecast_rate_step", &SafetyFilterConfig::forecast_rate_step, nullptr, "rad/s"},
+    {"forecast_refine", nullptr, &SafetyFilterConfig::forecast_refine, ""},
 };
-static_assert(sizeof(SafetyFilterConfig) == 18 * sizeof(float),
+static_assert(sizeof(SafetyFilterConfig) == 25 * sizeof(float),
               "SafetyFilterConfig changed: update kFilterFields");
 
 // A parameter's value for people: the shortest decimal of 6 to 9 digits that reads back as it.

@@ -28,6 +28,15 @@ const SafetyFilterParamInfo kSafetyFilterParamInfo[kSafetyFilterNumParams] = {
     {"max_dual", 1e-3, 1e6, "(rad/s)/(m/rad)", &SafetyFilterConfig::max_dual, nullptr},
     {"sweeps", 1, kSafetyFilterMaxSweeps, "sweeps", nullptr, &SafetyFilterConfig::sweeps},
     {"recovery_cycles", 0, 100, "cycles", nullptr, &SafetyFilterConfig::recovery_cycles},
+    {"planner", 0, 1, "(0 projection, 1 crossing planner)", nullptr, &SafetyFilterConfig::planner},
+    {"plan_horizon", 1, kPlannerMaxHorizon, "cycles", nullptr, &SafetyFilterConfig::plan_horizon},
+    {"plan_margin", 0.0, 0.2, "m", &SafetyFilterConfig::plan_margin, nullptr},
+    {"plan_margin_growth", 0.0, 1.0, "m/s", &SafetyFilterConfig::plan_margin_growth, nullptr},
+    {"forecast_window", kHarmonicMinWindow, kHarmonicMaxWindow, "samples", nullptr,
+     &SafetyFilterConfig::forecast_window},
+    {"forecast_rate_step", 0.01, 5.0, "rad/s", &SafetyFilterConfig::forecast_rate_step, nullptr},
+    {"forecast_refine", 0, kHarmonicMaxRefine, "steps", nullptr,
+     &SafetyFilterConfig::forecast_refine},
 };
 
 SafetyFilterConfig safety_filter_params_from_json(const nlohmann::json& params,

@@ -48,8 +48,10 @@ int main() {
   print(golden_line(r));
   print(replay_line(r));
   print(timing_line(r).str(" (SysTick)"));
-  print(filter_line(r));
-  print(filter_timing_line(r).str(" (SysTick)"));
+  print(filter_line(r.filter));
+  print(filter_timing_line(r.filter).str(" (SysTick)"));
+  print(filter_line(r.planning, "planning: "));
+  print(filter_timing_line(r.planning, "planning_timing: ").str(" (SysTick)"));
   print(Text().str("calibration: 2000000 instructions ").dec(calibration).str(" ticks"));
   print(Text().str("stack: high water ").dec(evade::m7::stack_high_water()).str(" bytes"));
   evade::m7::semihost_exit(replay_ok(r));

@@ -22,7 +22,9 @@ int main() {
   using namespace evade::firmware;
   auto state = std::make_unique<FirmwareState>();
   const ReplayResult r = run_replay(state.get());
-  std::printf("%s\n%s\n%s (ns)\n%s\n%s (ns)\n", golden_line(r).c_str(), replay_line(r).c_str(),
-              timing_line(r).c_str(), filter_line(r).c_str(), filter_timing_line(r).c_str());
+  std::printf("%s\n%s\n%s (ns)\n%s\n%s (ns)\n%s\n%s (ns)\n", golden_line(r).c_str(),
+              replay_line(r).c_str(), timing_line(r).c_str(), filter_line(r.filter).c_str(),
+              filter_timing_line(r.filter).c_str(), filter_line(r.planning, "planning: ").c_str(),
+              filter_timing_line(r.planning, "planning_timing: ").c_str());
   return replay_ok(r) ? 0 : 1;
 }

@@ -53,6 +53,47 @@ class ReplayHal {
   const uint32_t* w_;
 };
 
+// The recording through the whole cycle with the safety filter between the policy and the
+// supervisor. The filter alone is timed on a copy of its state from before the cycle: the same
+// computation again.
+FilterPass run_filtered(const FirmwareConfig& filtered, FirmwareState* state) {
+  FilterPass p = {};
+  firmware_reset(filtered, state);
+  uint64_t h = kFnvOffset;
+  CycleStats filter_stats;
+  cycle_stats_reset(&filter_stats);
+  for (int k = 0; k < rec::kNumCycles; ++k) {
+    ReplayHal hal(rec::kCycles[k]);
+    SafetyFilterState before = state->filter;
+    const CycleOutput& out = firmware_cycle(filtered, state, hal);
+    h = hash_cycle_output(h, out);
+    p.acted += (out.filter_flags & kSfActed) && !(out.filter_flags & kSfStop);
+    p.stop += (out.filter_flags & kSfStop) != 0;
+    SafetyFilterInputs fi;
+    JointSample joints;
+    ObstacleSample obstacle;
+    hal.read_joints(&joints);
+    hal.read_target(fi.raw.target);
+    hal.read_obstacle(&obstacle);
+    for (int j = 0; j < ur5e::kNumJoints; ++j) fi.raw.q[j] = joints.q[j];
+    for (int a = 0; a < 3; ++a) fi.raw.obstacle_centre[a] = obstacle.centre[a];
+    fi.raw.obstacle_radius = obstacle.radius;
+    fi.qdot_nominal = out.policy_qdot;
+    const uint32_t start = replay_timer_ticks();
+    const SafetyFilterOutput again = safety_filter_step(filtered.filter.config, &before, fi);
+    cycle_stats_add(&filter_stats, replay_timer_ticks() - start);
+    if (again.flags != out.filter_flags) ++p.mismatches;  // deterministic: must not be
+  }
+  p.cycles = state->stats.cycles;
+  for (int s = 0; s < kNumSupervisorSources; ++s) p.source_count[s] = state->source_count[s];
+  p.hash = h;
+  p.cycle_max_ticks = state->stats.max_ticks;
+  p.cycle_mean_ticks = cycle_stats_mean(state->stats);
+  p.filter_max_ticks = filter_stats.max_ticks;
+  p.filter_mean_ticks = cycle_stats_mean(filter_stats);
+  return p;
+}
+
 }  // namespace
 
 ReplayResult run_replay(FirmwareState* state) {
@@ -98,49 +139,19 @@ ReplayResult run_replay(FirmwareState* state) {
   r.max_ticks = state->stats.max_ticks;
   r.mean_ticks = cycle_stats_mean(state->stats);
 
-  // (c) The same cycles with the safety filter between the policy and the supervisor. The filter
-  // alone is timed on a copy of its state from before the cycle: the same computation again.
+  // (c) and (d): with the safety filter, projection and planning mode.
   FirmwareConfig filtered = config;
   filtered.filter.enabled = true;
-  firmware_reset(filtered, state);
-  h = kFnvOffset;
-  CycleStats filter_stats;
-  cycle_stats_reset(&filter_stats);
-  for (int k = 0; k < rec::kNumCycles; ++k) {
-    ReplayHal hal(rec::kCycles[k]);
-    SafetyFilterState before = state->filter;
-    const CycleOutput& out = firmware_cycle(filtered, state, hal);
-    h = hash_cycle_output(h, out);
-    r.filter_acted += (out.filter_flags & kSfActed) && !(out.filter_flags & kSfStop);
-    r.filter_stop += (out.filter_flags & kSfStop) != 0;
-    SafetyFilterInputs fi;
-    JointSample joints;
-    ObstacleSample obstacle;
-    hal.read_joints(&joints);
-    hal.read_target(fi.raw.target);
-    hal.read_obstacle(&obstacle);
-    for (int j = 0; j < ur5e::kNumJoints; ++j) fi.raw.q[j] = joints.q[j];
-    for (int a = 0; a < 3; ++a) fi.raw.obstacle_centre[a] = obstacle.centre[a];
-    fi.raw.obstacle_radius = obstacle.radius;
-    fi.qdot_nominal = out.policy_qdot;
-    const uint32_t start = replay_timer_ticks();
-    const SafetyFilterOutput again = safety_filter_step(filtered.filter.config, &before, fi);
-    cycle_stats_add(&filter_stats, replay_timer_ticks() - start);
-    if (again.flags != out.filter_flags) ++r.golden_mismatches;  // deterministic: must not be
-  }
-  r.filter_cycles = state->stats.cycles;
-  for (int s = 0; s < kNumSupervisorSources; ++s) r.filter_source_count[s] = state->source_count[s];
-  r.filter_hash = h;
-  r.filter_cycle_max_ticks = state->stats.max_ticks;
-  r.filter_cycle_mean_ticks = cycle_stats_mean(state->stats);
-  r.filter_max_ticks = filter_stats.max_ticks;
-  r.filter_mean_ticks = cycle_stats_mean(filter_stats);
+  r.filter = run_filtered(filtered, state);
+  filtered.filter.config.planner = 1;
+  r.planning = run_filtered(filtered, state);
   return r;
 }
 
 bool replay_ok(const ReplayResult& r) {
   return r.golden_mismatches == 0 && r.golden_compared > 0 &&
-         (!r.recorded_policy || r.replay_hash == r.expected_hash) && r.filter_cycles == r.cycles;
+         (!r.recorded_policy || r.replay_hash == r.expected_hash) && r.filter.cycles == r.cycles &&
+         r.planning.cycles == r.cycles && r.filter.mismatches == 0 && r.planning.mismatches == 0;
 }
 
 Text golden_line(const ReplayResult& r) {
@@ -169,20 +180,20 @@ Text timing_line(const ReplayResult& r) {
   return t;
 }
 
-Text filter_line(const ReplayResult& r) {
+Text filter_line(const FilterPass& p, const char* prefix) {
   Text t;
-  t.str("filter: cycles ").dec(r.filter_cycles).str(" acted ").dec(r.filter_acted);
-  t.str(" stopped ").dec(r.filter_stop).str(" policy ").dec(r.filter_source_count[0]);
-  t.str(" apf ").dec(r.filter_source_count[1]).str(" stop ").dec(r.filter_source_count[2]);
-  t.str(" hash ").hex64(r.filter_hash);
+  t.str(prefix).str("cycles ").dec(p.cycles).str(" acted ").dec(p.acted);
+  t.str(" stopped ").dec(p.stop).str(" policy ").dec(p.source_count[0]);
+  t.str(" apf ").dec(p.source_count[1]).str(" stop ").dec(p.source_count[2]);
+  t.str(" hash ").hex64(p.hash);
   return t;
 }
 
-Text filter_timing_line(const ReplayResult& r) {
+Text filter_timing_line(const FilterPass& p, const char* prefix) {
   Text t;
-  t.str("filter_timing: cycle max_ticks ").dec(r.filter_cycle_max_ticks);
-  t.str(" mean_ticks ").dec(r.filter_cycle_mean_ticks);
-  t.str(" filter max_ticks ").dec(r.filter_max_ticks).str(" mean_ticks ").dec(r.filter_mean_ticks);
+  t.str(prefix).str("cycle max_ticks ").dec(p.cycle_max_ticks);
+  t.str(" mean_ticks ").dec(p.cycle_mean_ticks);
+  t.str(" filter max_ticks ").dec(p.filter_max_ticks).str(" mean_ticks ").dec(p.filter_mean_ticks);
   return t;
 }
 

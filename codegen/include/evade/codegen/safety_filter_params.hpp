@@ -25,7 +25,7 @@ struct SafetyFilterParamInfo {
   int SafetyFilterConfig::*integer;
 };
 
-constexpr int kSafetyFilterNumParams = 13;
+constexpr int kSafetyFilterNumParams = 20;
 extern const SafetyFilterParamInfo kSafetyFilterParamInfo[kSafetyFilterNumParams];
 
 // Throws std::invalid_argument naming the file and the key ("safety filter params 'x.json':

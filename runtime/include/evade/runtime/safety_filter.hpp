@@ -35,6 +35,11 @@
 //      escape the box allows) with exact projection onto the box               (acted, infeasible)
 //   8. non-finite output guard, velocity model update v <- the output clipped to
 //      the box
+// With planner 1 (the planning mode), steps 4-7 are instead: the harmonic forecast of the
+// observed centres (harmonic_forecast.hpp) over plan_horizon cycles, and the crossing planner
+// (crossing_planner.hpp): the nominal command if, held, it keeps plan_margin over the horizon
+// (bit for bit), else the first command of the best backup plan                (acted)
+// In this mode an implausible target (needed to score plans) also stops            (target-invalid)
 // Heap-free, exception-free, float, fixed iteration counts; canonical arithmetic
 // (docs/arithmetic.md: + - * / sqrt, det_sin_cos). The output is finite for any input bits.
 #pragma once
@@ -45,8 +50,10 @@
 #include <cmath>
 #include <cstdint>
 
+#include "evade/runtime/crossing_planner.hpp"
 #include "evade/runtime/finite.hpp"
 #include "evade/runtime/geometry.hpp"
+#include "evade/runtime/harmonic_forecast.hpp"
 #include "evade/runtime/kinematics.hpp"
 #include "evade/runtime/observation.hpp"
 #include "evade/runtime/robot_geometry.hpp"
@@ -72,8 +79,9 @@ enum SafetyFilterFlag : uint32_t {
   kSfInfeasible = 1u << 8,        // step 7: a row still violated after the solve
   kSfStop = 1u << 9,              // steps 2-3: the output is a ramp to a stop
   kSfNominalClipped = 1u << 10,   // step 2: a nominal joint beyond max_speed was clipped
+  kSfTargetInvalid = 1u << 11,    // step 2 (planner 1): target non-finite or implausible
 };
-constexpr int kNumSafetyFilterFlags = 11;
+constexpr int kNumSafetyFilterFlags = 12;
 
 inline const char* safety_filter_flag_name(int bit) {
   constexpr const char* kNames[kNumSafetyFilterFlags] = {"state-reset",      "joint-invalid",
@@ -81,7 +89,7 @@ inline const char* safety_filter_flag_name(int bit) {
                                                          "recovering",       "obstacle-speed-cut",
                                                          "active",           "acted",
                                                          "infeasible",       "stop",
-                                                         "nominal-clipped"};
+                                                         "nominal-clipped",  "target-invalid"};
   return bit >= 0 && bit < kNumSafetyFilterFlags ? kNames[bit] : "unknown";
 }
 
@@ -105,23 +113,40 @@ struct SafetyFilterConfig {
   float max_obstacle_radius = 1.0f;       // [m] radius in [0, this]
   float max_obstacle_speed = 10.0f;       // [m/s] the velocity estimate is limited to this
   float max_turn_rate = 40.0f;            // [rad/s] the fitted turn rate is limited to this
+  // The planning mode (steps 4-7 replaced; docs/safety_filter.md, "Planning").
+  int planner = 0;                  // 0 projection (steps 4-7), 1 crossing planner
+  int plan_horizon = 15;            // [cycles] (1..kPlannerMaxHorizon)
+  float plan_margin = 0.04f;        // [m] obstacle clearance a plan keeps
+  float plan_margin_growth = 0.0f;  // [m/s] added to plan_margin per second of look-ahead
+  int forecast_window = 40;         // samples of the harmonic fit (8..kHarmonicMaxWindow)
+  float forecast_rate_step = 1.0f;  // [rad/s] grid of the harmonic fit's rate
+  int forecast_refine = 8;          // golden-section steps after the grid
 };
+
+// The planner's seed of its escape directions (safety_filter_reset).
+constexpr uint64_t kSafetyFilterPlannerSeed = 0x0AC1Eull;
 
 // Caller-owned; safety_filter_reset() before the first cycle.
 struct SafetyFilterState {
   float velocity[ur5e::kNumJoints];  // model of the robot's velocity (its ramped command) [rad/s]
   ObsState obs;                      // obstacle velocity estimator
   int good_cycles;                   // consecutive cycles without an input fault
+  HarmonicForecastState forecast;    // planner 1: the observed centres
+  CrossingPlannerState planner;      // planner 1: the last plan, the escapes' random stream
+  Vec3<float> centres[kPlannerMaxHorizon + 1];  // planner 1: this cycle's forecast (scratch)
 };
 
 inline void safety_filter_reset(SafetyFilterState* s, const SafetyFilterConfig& config) {
   for (int j = 0; j < ur5e::kNumJoints; ++j) s->velocity[j] = 0.0f;
   obs_state_reset(&s->obs);
   s->good_cycles = config.recovery_cycles;  // no fault before the first cycle
+  harmonic_forecast_reset(&s->forecast);
+  crossing_planner_reset(&s->planner, kSafetyFilterPlannerSeed);
+  for (int i = 0; i <= kPlannerMaxHorizon; ++i) s->centres[i] = Vec3<float>{0.0f, 0.0f, 0.0f};
 }
 
 struct SafetyFilterInputs {
-  RawInputs raw;              // joints, target (unused), observed obstacle
+  RawInputs raw;              // joints, target (planner 1 only), observed obstacle
   const float* qdot_nominal;  // the policy's command [rad/s] (6), nullptr if none
 };
 
@@ -304,6 +329,152 @@ inline float solve_qp(int n, const float a[][ur5e::kNumJoints], const float* b, 
   return worst;
 }
 
+// The planning mode's steps 4-7: forecast, then the crossing planner.
+inline void plan(const SafetyFilterConfig& cfg, SafetyFilterState* st, const RawInputs& raw,
+                 const float nominal[ur5e::kNumJoints], SafetyFilterOutput* out) {
+  HarmonicForecastConfig fc;
+  fc.dt = cfg.dt;
+  fc.window = cfg.forecast_window;
+  fc.rate_step = cfg.forecast_rate_step;
+  fc.refine = cfg.forecast_refine;
+  const HarmonicFit fit = harmonic_forecast_fit(fc, st->forecast);
+  CrossingPlannerConfig pc;
+  pc.dt = cfg.dt;
+  pc.max_speed = cfg.max_speed;
+  pc.max_accel = cfg.max_accel;
+  pc.horizon = cfg.plan_horizon < 1 ? 1
+                                    : (cfg.plan_horizon > kPlannerMaxHorizon ? kPlannerMaxHorizon
+                                                                             : cfg.plan_horizon);
+  pc.margin = cfg.plan_margin;
+  pc.margin_growth = cfg.plan_margin_growth;
+  Vec3<float>* centres = st->centres;
+  centres[0] = Vec3<float>{raw.obstacle_centre[0], raw.obstacle_centre[1], raw.obstacle_centre[2]};
+  for (int i = 1; i <= pc.horizon; ++i) {
+    float c[3];
+    harmonic_forecast_at(fit, static_cast<float>(i) * cfg.dt, c);
+    centres[i] = Vec3<float>{c[0], c[1], c[2]};
+  }
+  const CrossingPlannerInputs in{raw.q,      st->velocity,        nominal,
+                                 raw.target, raw.obstacle_radius, centres};
+  const CrossingPlannerOutput po = crossing_planner_step(pc, &st->planner, in);
+  for (int j = 0; j < ur5e::kNumJoints; ++j) out->qdot[j] = po.qdot[j];
+  out->active_constraints = po.plans - 1;  // backup plans tried
+  if (po.plans > 1) out->flags |= kSfActive;
+  if (po.acted) {
+    out->flags |= kSfActed;
+    out->acted = true;
+  }
+}
+
+// Steps 4-7 of the projection mode: the rows at the predicted centres and the QP (see the top of
+// the file). `vo` is the estimator's slope of this cycle.
+inline void project(const SafetyFilterConfig& cfg, const SafetyFilterState* st,
+                    const RawInputs& raw, const float vo[3], const float nominal[ur5e::kNumJoints],
+                    SafetyFilterOutput* out) {
+  constexpr int kJ = ur5e::kNumJoints;
+  const float max_delta = cfg.max_accel * cfg.dt;
+  // Step 4: position, velocity and acceleration of the obstacle now.
+  float pos[3], vel[3], acc[3];
+  fit_obstacle(st->obs, raw.obstacle_centre, vo, cfg, pos, vel, acc);
+  const float speed2 = (vel[0] * vel[0] + vel[1] * vel[1]) + vel[2] * vel[2];
+  const float max2 = cfg.max_obstacle_speed * cfg.max_obstacle_speed;
+  if (!(speed2 <= max2)) {
+    const float scale = cfg.max_obstacle_speed / std::sqrt(speed2);
+    for (int a = 0; a < 3; ++a) vel[a] = vel[a] * scale;
+    out->flags |= kSfObstacleSpeedCut;
+  }
+  const int horizons =
+      cfg.horizons < 1
+          ? 1
+          : (cfg.horizons > kSafetyFilterMaxHorizons ? kSafetyFilterMaxHorizons : cfg.horizons);
+  Vec3<float> centres[kSafetyFilterMaxHorizons];
+  predict_obstacle(pos, vel, acc, cfg, horizons, centres);
+
+  // Step 5 (before the rows: r selects each capsule's binding horizon).
+  float lo[kJ], hi[kJ], r[kJ];
+  for (int j = 0; j < kJ; ++j) {
+    const float v = st->velocity[j];
+    lo[j] = v - max_delta;
+    hi[j] = v + max_delta;
+    if (lo[j] < -cfg.max_speed) lo[j] = -cfg.max_speed;
+    if (hi[j] > cfg.max_speed) hi[j] = cfg.max_speed;
+    if (lo[j] > hi[j]) lo[j] = hi[j];  // only with a velocity model beyond max_speed
+    r[j] = clip(nominal[j], lo[j], hi[j]);
+  }
+
+  // Step 6.
+  Frame<float> frame[ur5e::kNumLinks];
+  link_frames(raw.q, frame);
+  float rows[kSafetyFilterMaxRows][kJ];
+  float bounds[kSafetyFilterMaxRows];
+  int n = 0;
+  for (int k = 0; k < ur5e::kNumCapsules; ++k) {
+    const ur5e::Capsule& cap = ur5e::kCapsules[k];
+    if (cap.link == 0) continue;  // the base cannot move away
+    const Segment<float> seg = capsule_segment(frame, k);
+    const Vec3<float> ab = seg.b - seg.a;
+    const float len2 = norm_squared(ab);
+    bool have = false;
+    float worst = 0.0f;
+    for (int i = 0; i < horizons; ++i) {
+      const Vec3<float>& c = centres[i];
+      float t = 0.0f;
+      if (len2 > 0.0f) t = clamp01(dot(c - seg.a, ab) / len2);
+      const Vec3<float> p = seg.a + t * ab;
+      const Vec3<float> d = p - c;
+      const float dist = std::sqrt(norm_squared(d));
+      const float h = (dist - static_cast<float>(cap.radius)) - raw.obstacle_radius;
+      if (h < out->min_clearance) out->min_clearance = h;
+      if (!(h < cfg.activation_distance)) continue;
+      // Centre on the axis: no direction is better than another, push up.
+      const Vec3<float> nrm = dist > 1e-6f ? (1.0f / dist) * d : Vec3<float>{0.0f, 0.0f, 1.0f};
+      float g[kJ];
+      float g1 = 0.0f, gv = 0.0f, gr = 0.0f;
+      for (int j = 0; j < kJ; ++j) {
+        g[j] = 0.0f;
+        if (j < cap.link) g[j] = dot(nrm, cross(axis(frame[j], 2), p - frame[j].p));
+        g1 = g1 + (g[j] < 0.0f ? -g[j] : g[j]);
+        gv = gv + g[j] * st->velocity[j];
+        gr = gr + g[j] * r[j];
+      }
+      // h(t) = h + g.v min(t, lag) + g.u (t - lag) + escape credit >= margin
+      const float ti = static_cast<float>(i + 1) * cfg.horizon_step;
+      const float held = ti > cfg.lag ? ti - cfg.lag : 1e-4f;
+      const float moved = ti < cfg.lag ? ti : cfg.lag;
+      const float late = ti > cfg.dt ? ti - cfg.dt : 0.0f;
+      const float credit = ((0.5f * cfg.escape) * (cfg.max_accel * g1)) * (late * late);
+      const float bound = (((cfg.margin - h) - gv * moved) - credit) / held;
+      const float violation = bound - gr;
+      if (have && !(violation > worst)) continue;
+      have = true;
+      worst = violation;
+      for (int j = 0; j < kJ; ++j) rows[n][j] = g[j];
+      bounds[n] = bound;
+    }
+    if (have) ++n;
+  }
+  out->active_constraints = n;
+  if (n > 0) out->flags |= kSfActive;
+
+  bool violated = false;
+  for (int i = 0; i < n; ++i) {
+    float ar = 0.0f;
+    for (int j = 0; j < kJ; ++j) ar = ar + rows[i][j] * r[j];
+    violated = violated || ar < bounds[i];
+  }
+  for (int j = 0; j < kJ; ++j) out->qdot[j] = nominal[j];
+  if (violated) {  // Step 7.
+    const int sweeps =
+        cfg.sweeps < 1
+            ? 1
+            : (cfg.sweeps > kSafetyFilterMaxSweeps ? kSafetyFilterMaxSweeps : cfg.sweeps);
+    out->max_violation = solve_qp(n, rows, bounds, r, lo, hi, sweeps, cfg.max_dual, out->qdot);
+    if (out->max_violation > 1e-3f) out->flags |= kSfInfeasible;
+    out->flags |= kSfActed;
+    out->acted = true;
+  }
+}
+
 }  // namespace safety_filter_detail
 
 // One cycle. Never fails; see the steps at the top of the file.
@@ -341,6 +512,11 @@ inline SafetyFilterOutput safety_filter_step(const SafetyFilterConfig& cfg, Safe
       out.flags |= kSfObstacleInvalid;
   if (!(raw.obstacle_radius >= 0.0f && raw.obstacle_radius <= cfg.max_obstacle_radius))
     out.flags |= kSfObstacleInvalid;
+  if (cfg.planner != 0)
+    for (int a = 0; a < 3; ++a)
+      if (!(raw.target[a] >= -cfg.max_obstacle_coordinate &&
+            raw.target[a] <= cfg.max_obstacle_coordinate))
+        out.flags |= kSfTargetInvalid;
   float nominal[kJ] = {0, 0, 0, 0, 0, 0};
   if (!in.qdot_nominal) {
     out.flags |= kSfNominalInvalid;
@@ -357,120 +533,25 @@ inline SafetyFilterOutput safety_filter_step(const SafetyFilterConfig& cfg, Safe
   }
 
   bool stop = false;
-  if (out.flags & (kSfJointInvalid | kSfObstacleInvalid | kSfNominalInvalid)) {
+  if (out.flags & (kSfJointInvalid | kSfObstacleInvalid | kSfNominalInvalid | kSfTargetInvalid)) {
     stop = true;
     st->good_cycles = 0;
     obs_state_reset(&st->obs);  // a slope across the fault would be wrong
+    harmonic_forecast_reset(&st->forecast);
+    st->planner.plan_len = 0;
   } else {
     // Step 4 (before step 3, so the estimator refills while recovering).
     float vo[3];
     obs_update_velocity(&st->obs, raw.obstacle_centre, vo);
+    if (cfg.planner != 0) harmonic_forecast_add(&st->forecast, raw.obstacle_centre);
     if (st->good_cycles < cfg.recovery_cycles) {  // Step 3.
       ++st->good_cycles;
       out.flags |= kSfRecovering;
       stop = true;
-    } else {
-      // Step 4: position, velocity and acceleration of the obstacle now.
-      float pos[3], vel[3], acc[3];
-      safety_filter_detail::fit_obstacle(st->obs, raw.obstacle_centre, vo, cfg, pos, vel, acc);
-      const float speed2 = (vel[0] * vel[0] + vel[1] * vel[1]) + vel[2] * vel[2];
-      const float max2 = cfg.max_obstacle_speed * cfg.max_obstacle_speed;
-      if (!(speed2 <= max2)) {
-        const float scale = cfg.max_obstacle_speed / std::sqrt(speed2);
-        for (int a = 0; a < 3; ++a) vel[a] = vel[a] * scale;
-        out.flags |= kSfObstacleSpeedCut;
-      }
-      const int horizons =
-          cfg.horizons < 1
-              ? 1
-              : (cfg.horizons > kSafetyFilterMaxHorizons ? kSafetyFilterMaxHorizons : cfg.horizons);
-      Vec3<float> centres[kSafetyFilterMaxHorizons];
-      safety_filter_detail::predict_obstacle(pos, vel, acc, cfg, horizons, centres);
-
-      // Step 5 (before the rows: r selects each capsule's binding horizon).
-      float lo[kJ], hi[kJ], r[kJ];
-      for (int j = 0; j < kJ; ++j) {
-        const float v = st->velocity[j];
-        lo[j] = v - max_delta;
-        hi[j] = v + max_delta;
-        if (lo[j] < -cfg.max_speed) lo[j] = -cfg.max_speed;
-        if (hi[j] > cfg.max_speed) hi[j] = cfg.max_speed;
-        if (lo[j] > hi[j]) lo[j] = hi[j];  // only with a velocity model beyond max_speed
-        r[j] = clip(nominal[j], lo[j], hi[j]);
-      }
-
-      // Step 6.
-      Frame<float> frame[ur5e::kNumLinks];
-      link_frames(raw.q, frame);
-      float rows[kSafetyFilterMaxRows][kJ];
-      float bounds[kSafetyFilterMaxRows];
-      int n = 0;
-      for (int k = 0; k < ur5e::kNumCapsules; ++k) {
-        const ur5e::Capsule& cap = ur5e::kCapsules[k];
-        if (cap.link == 0) continue;  // the base cannot move away
-        const Segment<float> seg = capsule_segment(frame, k);
-        const Vec3<float> ab = seg.b - seg.a;
-        const float len2 = norm_squared(ab);
-        bool have = false;
-        float worst = 0.0f;
-        for (int i = 0; i < horizons; ++i) {
-          const Vec3<float>& c = centres[i];
-          float t = 0.0f;
-          if (len2 > 0.0f) t = clamp01(dot(c - seg.a, ab) / len2);
-          const Vec3<float> p = seg.a + t * ab;
-          const Vec3<float> d = p - c;
-          const float dist = std::sqrt(norm_squared(d));
-          const float h = (dist - static_cast<float>(cap.radius)) - raw.obstacle_radius;
-          if (h < out.min_clearance) out.min_clearance = h;
-          if (!(h < cfg.activation_distance)) continue;
-          // Centre on the axis: no direction is better than another, push up.
-          const Vec3<float> nrm = dist > 1e-6f ? (1.0f / dist) * d : Vec3<float>{0.0f, 0.0f, 1.0f};
-          float g[kJ];
-          float g1 = 0.0f, gv = 0.0f, gr = 0.0f;
-          for (int j = 0; j < kJ; ++j) {
-            g[j] = 0.0f;
-            if (j < cap.link) g[j] = dot(nrm, cross(axis(frame[j], 2), p - frame[j].p));
-            g1 = g1 + (g[j] < 0.0f ? -g[j] : g[j]);
-            gv = gv + g[j] * st->velocity[j];
-            gr = gr + g[j] * r[j];
-          }
-          // h(t) = h + g.v min(t, lag) + g.u (t - lag) + escape credit >= margin
-          const float ti = static_cast<float>(i + 1) * cfg.horizon_step;
-          const float held = ti > cfg.lag ? ti - cfg.lag : 1e-4f;
-          const float moved = ti < cfg.lag ? ti : cfg.lag;
-          const float late = ti > cfg.dt ? ti - cfg.dt : 0.0f;
-          const float credit = ((0.5f * cfg.escape) * (cfg.max_accel * g1)) * (late * late);
-          const float bound = (((cfg.margin - h) - gv * moved) - credit) / held;
-          const float violation = bound - gr;
-          if (have && !(violation > worst)) continue;
-          have = true;
-          worst = violation;
-          for (int j = 0; j < kJ; ++j) rows[n][j] = g[j];
-          bounds[n] = bound;
-        }
-        if (have) ++n;
-      }
-      out.active_constraints = n;
-      if (n > 0) out.flags |= kSfActive;
-
-      bool violated = false;
-      for (int i = 0; i < n; ++i) {
-        float ar = 0.0f;
-        for (int j = 0; j < kJ; ++j) ar = ar + rows[i][j] * r[j];
-        violated = violated || ar < bounds[i];
-      }
-      for (int j = 0; j < kJ; ++j) out.qdot[j] = nominal[j];
-      if (violated) {  // Step 7.
-        const int sweeps =
-            cfg.sweeps < 1
-                ? 1
-                : (cfg.sweeps > kSafetyFilterMaxSweeps ? kSafetyFilterMaxSweeps : cfg.sweeps);
-        out.max_violation = safety_filter_detail::solve_qp(n, rows, bounds, r, lo, hi, sweeps,
-                                                           cfg.max_dual, out.qdot);
-        if (out.max_violation > 1e-3f) out.flags |= kSfInfeasible;
-        out.flags |= kSfActed;
-        out.acted = true;
-      }
+    } else if (cfg.planner == 1) {  // Steps 4-7 of the planning mode.
+      safety_filter_detail::plan(cfg, st, raw, nominal, &out);
+    } else {  // Steps 4-7.
+      safety_filter_detail::project(cfg, st, raw, vo, nominal, &out);
     }
   }
 

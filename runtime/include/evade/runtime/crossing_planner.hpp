@@ -1,0 +1,286 @@
+// Crossing planner (docs/safety_filter.md, "Planning"): the safety filter's planning mode. Where
+// the projection of the filter's default mode decides one cycle at a time, this looks a whole
+// obstacle pass ahead: it simulates the nominal command held for `horizon` cycles against a
+// forecast of the obstacle (harmonic_forecast.hpp, made from observations only) and, if that
+// plan would touch the obstacle (within a margin), itself or the floor, or leave the benchmark's
+// box or the joint range, it tries a fixed set of backup plans and commands the first step of the
+// best:
+//   the previous best plan shifted by one cycle;
+//   brake (command zero) for k cycles, k in {2, 5, 10, 20, horizon}, then the nominal command;
+//   retreat (full speed along the clearance gradient) for k in {3, 6, 12, 24} cycles, then nominal;
+//   kPlannerEscapes escapes: full speed in a pseudo-random joint direction for 3 + a random
+//   number (< horizon / 2) of cycles, then nominal (SplitMix64 in the caller's state).
+// Scores (higher is better): every plan that keeps the margins beats every plan that violates
+// them, which beats leaving the box, which beats a contact (later contacts beat earlier ones);
+// among safe plans reaching the target earlier, else ending closer to it, with a small bonus for
+// clearance. The model of the robot: per physics substep the servo ramps toward the command by
+// max_accel * dt / substeps, and q integrates it; contacts are checked at the control steps.
+// It is the oracle's `guide=hold,candidates=0,rounds=0,substeps=off,obstacle=observed`
+// (train/controllers/oracle_controller.hpp) in float, for the runtime. Heap-free,
+// exception-free, fixed loop bounds, canonical arithmetic. Used by safety_filter.hpp.
+#pragma once
+
+#include <cmath>  // std::sqrt only (correctly rounded by IEEE: bit-exact everywhere)
+#include <cstdint>
+
+#include "evade/runtime/benchmark_spec.hpp"
+#include "evade/runtime/geometry.hpp"
+#include "evade/runtime/kinematics.hpp"
+#include "evade/runtime/robot_geometry.hpp"
+#include "evade/runtime/splitmix64.hpp"
+#include "evade/runtime/strict_fp.hpp"
+
+EVADE_STRICT_FP_BEGIN
+namespace evade {
+
+constexpr int kPlannerMaxHorizon = 32;
+constexpr int kPlannerEscapes = 8;
+constexpr int kPlannerBrakes = 5;
+constexpr int kPlannerRetreats = 4;
+// Plans per cycle at most: the held nominal, the shifted plan, brakes, retreats, escapes.
+constexpr int kPlannerMaxPlans = 2 + kPlannerBrakes + kPlannerRetreats + kPlannerEscapes;
+
+struct CrossingPlannerConfig {
+  float dt = 0.01f;  // [s] cycle period
+  int substeps = 5;  // servo substeps per cycle (the benchmark's physics steps)
+  float max_speed = static_cast<float>(ur5e::kMaxJointSpeed);
+  float max_accel = static_cast<float>(ur5e::kMaxJointAccel);
+  int horizon = 25;            // cycles (1..kPlannerMaxHorizon)
+  float margin = 0.02f;        // [m] obstacle clearance every plan step must keep
+  float margin_growth = 0.0f;  // [m/s] added to the margin per second of look-ahead
+  float self_margin = 0.002f;  // [m] self and floor clearance
+};
+
+// Caller-owned; crossing_planner_reset() before the first cycle.
+struct CrossingPlannerState {
+  float plan[kPlannerMaxHorizon][ur5e::kNumJoints];  // the last executed plan's commands
+  int plan_len;                                      // 0: no plan to shift
+  uint64_t rng;                                      // SplitMix64 state of the escapes
+  // Scratch of one cycle (here, not on the stack: the firmware's stack budget is 4 KiB): the
+  // best plan so far and the candidate being simulated.
+  float work[2][kPlannerMaxHorizon][ur5e::kNumJoints];
+};
+
+inline void crossing_planner_reset(CrossingPlannerState* s, uint64_t seed) {
+  for (int t = 0; t < kPlannerMaxHorizon; ++t)
+    for (int j = 0; j < ur5e::kNumJoints; ++j) {
+      s->plan[t][j] = 0.0f;
+      s->work[0][t][j] = 0.0f;
+      s->work[1][t][j] = 0.0f;
+    }
+  s->plan_len = 0;
+  s->rng = seed;
+}
+
+struct CrossingPlannerInputs {
+  const float* q;              // measured joint angles [rad] (6)
+  const float* velocity;       // the robot's velocity (ramped command) [rad/s] (6)
+  const float* nominal;        // the nominal command, within +-max_speed [rad/s] (6)
+  const float* target;         // [m] (3)
+  float obstacle_radius;       // [m]
+  const Vec3<float>* centres;  // forecast centre at t = i dt, i = 0 (now) .. horizon
+};
+
+struct CrossingPlannerOutput {
+  float qdot[ur5e::kNumJoints];  // the first command of the best plan
+  bool acted;                    // a backup plan was chosen (qdot differs from the nominal)
+  float score;                   // its score (> 0: it keeps the margins over the horizon)
+  int plans;                     // plans simulated this cycle
+};
+
+namespace crossing_planner_detail {
+
+constexpr float kSuccessTier = 2e5f;
+constexpr float kSafeTier = 1e5f;
+constexpr float kViolationScale = 1e5f;  // margin violations: -scale * depth / margin
+constexpr float kBoundaryScore = -5e5f;
+constexpr float kContactTier = -1e6f;
+constexpr float kDistanceWeight = 1e4f;       // per metre left to the target at the horizon
+constexpr float kSuccessStepWeight = 100.0f;  // per cycle to success
+constexpr float kClearanceWeight = 1e3f;      // per metre of clearance, capped
+constexpr float kClearanceCap = 0.05f;
+constexpr float kSuccessSlack = 0.002f;  // success in the model: this much inside the radius
+constexpr float kJointMargin = 0.1f;     // [rad] plans keep this far inside the joint range
+
+enum PlanKind { kHold, kShifted, kBrake, kRetreat, kEscape };
+
+struct Plan {
+  PlanKind kind;
+  int steps;                          // prefix length, then the nominal command
+  float direction[ur5e::kNumJoints];  // kEscape
+};
+
+inline float clip(float x, float lo, float hi) {
+  return x < lo ? lo : (x > hi ? hi : x);
+}
+
+// Full speed along the gradient of the clearance to `centre` (the closest capsule's point).
+inline void retreat_command(const Frame<float> frame[ur5e::kNumLinks],
+                            const Segment<float> seg[ur5e::kNumCapsules], const Vec3<float>& centre,
+                            float radius, float max_speed, float u[ur5e::kNumJoints]) {
+  int capsule = 0;
+  obstacle_clearance(seg, centre, radius, &capsule);
+  const Vec3<float> p = point_segment_closest(centre, seg[capsule].a, seg[capsule].b);
+  Vec3<float> n = p - centre;
+  const float len = std::sqrt(norm_squared(n));
+  if (len > 0.0f) n = (1.0f / len) * n;
+  float J[3][ur5e::kNumJoints];
+  point_jacobian(frame, ur5e::kCapsules[capsule].link, p, J);
+  float g[ur5e::kNumJoints], gmax = 0.0f;
+  for (int j = 0; j < ur5e::kNumJoints; ++j) {
+    g[j] = (J[0][j] * n.x + J[1][j] * n.y) + J[2][j] * n.z;
+    const float m = g[j] < 0.0f ? -g[j] : g[j];
+    if (m > gmax) gmax = m;
+  }
+  for (int j = 0; j < ur5e::kNumJoints; ++j) u[j] = gmax > 1e-9f ? (g[j] * max_speed) / gmax : 0.0f;
+}
+
+// Simulates `plan` over `horizon` cycles; writes its commands and returns its score.
+inline float rollout(const CrossingPlannerConfig& cfg, const CrossingPlannerState& st,
+                     const CrossingPlannerInputs& in, int horizon, const Plan& plan,
+                     float cmds[kPlannerMaxHorizon][ur5e::kNumJoints]) {
+  constexpr int kJ = ur5e::kNumJoints;
+  const float sub_dt = cfg.dt / static_cast<float>(cfg.substeps);
+  const float max_delta = cfg.max_accel * sub_dt;
+  const Vec3<float> target{in.target[0], in.target[1], in.target[2]};
+  float q[kJ], servo[kJ];
+  for (int j = 0; j < kJ; ++j) {
+    q[j] = in.q[j];
+    servo[j] = in.velocity[j];
+  }
+  FkResult<float> fk;
+  Segment<float> seg[ur5e::kNumCapsules];
+  // The retreat needs the pose the step starts from: the measured one, then each step's.
+  forward_kinematics(q, &fk);
+  capsule_segments(fk.frame, seg);
+  float violation = 0.0f, min_clear = 1e9f;
+  for (int t = 0; t < horizon; ++t) {
+    float* u = cmds[t];
+    const bool prefix = plan.kind != kHold && t < plan.steps;
+    for (int j = 0; j < kJ; ++j) u[j] = in.nominal[j];
+    if (prefix) {
+      switch (plan.kind) {
+        case kShifted:
+          for (int j = 0; j < kJ; ++j) u[j] = st.plan[t + 1][j];
+          break;
+        case kBrake:
+          for (int j = 0; j < kJ; ++j) u[j] = 0.0f;
+          break;
+        case kRetreat:
+          retreat_command(fk.frame, seg, in.centres[t], in.obstacle_radius, cfg.max_speed, u);
+          break;
+        case kEscape:
+          for (int j = 0; j < kJ; ++j) u[j] = plan.direction[j];
+          break;
+        case kHold:
+          break;
+      }
+      for (int j = 0; j < kJ; ++j) u[j] = clip(u[j], -cfg.max_speed, cfg.max_speed);
+    }
+    for (int s = 0; s < cfg.substeps; ++s) {
+      for (int j = 0; j < kJ; ++j) {
+        servo[j] = servo[j] + clip(u[j] - servo[j], -max_delta, max_delta);
+        q[j] = q[j] + servo[j] * sub_dt;
+      }
+    }
+    forward_kinematics(q, &fk);
+    capsule_segments(fk.frame, seg);
+    const float clear = obstacle_clearance(seg, in.centres[t + 1], in.obstacle_radius);
+    const float self_c = self_clearance(seg), floor_c = floor_clearance(seg);
+    const float self = self_c < floor_c ? self_c : floor_c;
+    if (!(clear > 0.0f) || !(self > 0.0f)) return kContactTier + 1e3f * static_cast<float>(t + 1);
+    if (clear < min_clear) min_clear = clear;
+    const float margin = cfg.margin + cfg.margin_growth * (static_cast<float>(t + 1) * cfg.dt);
+    const float v_obs = (margin - clear) / margin;
+    if (v_obs > violation) violation = v_obs;
+    const float v_self = (cfg.self_margin - self) / cfg.self_margin;
+    if (v_self > violation) violation = v_self;
+    // The joint range (less kJointMargin) counts as the box: past it the filter's input check
+    // would stop the arm.
+    for (int j = 0; j < kJ; ++j)
+      if (!(q[j] >= static_cast<float>(ur5e::kJointLower[j]) + kJointMargin &&
+            q[j] <= static_cast<float>(ur5e::kJointUpper[j]) - kJointMargin))
+        return kBoundaryScore;
+    for (int k = 0; k < ur5e::kNumReferencePoints; ++k) {
+      const float p[3] = {fk.points[k].x, fk.points[k].y, fk.points[k].z};
+      for (int a = 0; a < 3; ++a)
+        if (!(p[a] >= static_cast<float>(spec::kBoundaryLo[a]) &&
+              p[a] <= static_cast<float>(spec::kBoundaryHi[a])))
+          return kBoundaryScore;
+    }
+    const float d = std::sqrt(norm_squared(fk.frame[kJ].p - target));
+    const bool success = d <= static_cast<float>(spec::kSuccessDistance) - kSuccessSlack;
+    const float bonus = kClearanceWeight * (min_clear < kClearanceCap ? min_clear : kClearanceCap);
+    if (violation > 0.0f && (success || t == horizon - 1)) return -kViolationScale * violation;
+    if (success) return (kSuccessTier - kSuccessStepWeight * static_cast<float>(t)) + bonus;
+    if (t == horizon - 1) return (kSafeTier - kDistanceWeight * d) + bonus;
+  }
+  return kContactTier;  // horizon 0: never reached
+}
+
+// A float in [-1, 1) from 24 random bits (exact).
+inline float uniform_pm1(SplitMix64* rng) {
+  return static_cast<float>(rng->next() >> 40) * (2.0f / 16777216.0f) - 1.0f;
+}
+
+}  // namespace crossing_planner_detail
+
+// One cycle: the held nominal plan if it keeps the margins, else the best backup (see the top
+// of the file). Updates the state's plan and random stream.
+inline CrossingPlannerOutput crossing_planner_step(const CrossingPlannerConfig& cfg,
+                                                   CrossingPlannerState* st,
+                                                   const CrossingPlannerInputs& in) {
+  using namespace crossing_planner_detail;
+  constexpr int kJ = ur5e::kNumJoints;
+  const int horizon =
+      cfg.horizon < 1 ? 1 : (cfg.horizon > kPlannerMaxHorizon ? kPlannerMaxHorizon : cfg.horizon);
+  CrossingPlannerOutput out;
+  out.acted = false;
+  out.plans = 1;
+  int best_buf = 0;  // st->work[best_buf]: the best plan's commands; the other: the candidate's
+  Plan plan{kHold, 0, {0, 0, 0, 0, 0, 0}};
+  float best = rollout(cfg, *st, in, horizon, plan, st->work[best_buf]);
+  bool backup = false;
+  if (!(best > 0.0f)) {
+    auto consider = [&](const Plan& p) {
+      ++out.plans;
+      const float score = rollout(cfg, *st, in, horizon, p, st->work[1 - best_buf]);
+      if (score > best) {
+        best = score;
+        backup = true;
+        best_buf = 1 - best_buf;
+      }
+    };
+    if (st->plan_len == horizon) consider(Plan{kShifted, horizon - 1, {0, 0, 0, 0, 0, 0}});
+    const int brakes[kPlannerBrakes] = {2, 5, 10, 20, horizon};
+    for (int k : brakes) consider(Plan{kBrake, k < horizon ? k : horizon, {0, 0, 0, 0, 0, 0}});
+    const int retreats[kPlannerRetreats] = {3, 6, 12, 24};
+    for (int k : retreats) consider(Plan{kRetreat, k < horizon ? k : horizon, {0, 0, 0, 0, 0, 0}});
+    SplitMix64 rng(st->rng);
+    for (int i = 0; i < kPlannerEscapes; ++i) {
+      Plan p{kEscape, 0, {0, 0, 0, 0, 0, 0}};
+      float m = 0.0f;
+      for (int j = 0; j < kJ; ++j) {
+        p.direction[j] = uniform_pm1(&rng);
+        const float a = p.direction[j] < 0.0f ? -p.direction[j] : p.direction[j];
+        if (a > m) m = a;
+      }
+      for (int j = 0; j < kJ; ++j)
+        p.direction[j] = m > 0.0f ? (p.direction[j] * cfg.max_speed) / m : 0.0f;
+      const int span = horizon / 2 > 1 ? horizon / 2 : 1;
+      p.steps = 3 + static_cast<int>(rng.next() % static_cast<uint64_t>(span));
+      consider(p);
+    }
+    st->rng = rng.next();
+  }
+  out.score = best;
+  out.acted = backup;
+  for (int j = 0; j < kJ; ++j) out.qdot[j] = backup ? st->work[best_buf][0][j] : in.nominal[j];
+  for (int t = 0; t < horizon; ++t)
+    for (int j = 0; j < kJ; ++j) st->plan[t][j] = st->work[best_buf][t][j];
+  st->plan_len = horizon;
+  return out;
+}
+
+}  // namespace evade
+EVADE_STRICT_FP_END

@@ -1,0 +1,313 @@
+// Harmonic obstacle forecast (docs/safety_filter.md, "Planning"): the obstacle's future centre
+// from its observed centres only, one sample per control cycle, newest at t = 0. Two models are
+// fitted by least squares:
+//   line      x(t) = p + v t over the newest kHarmonicLineWindow samples;
+//   harmonic  x(t) = c + d t + a cos(w t) + b sin(w t) over the newest `window` samples, one rate
+//             w for all three axes: a grid min_rate, min_rate + rate_step, ... max_rate, then
+//             `refine` golden-section fits within one grid step of the grid's best (by residual):
+//             circles, ellipses and helices, and straight segments (a, b small).
+// A back-test picks the model: both are fitted without the newest kHarmonicBacktest samples and
+// the one that forecast those samples better is refitted on all of them (the harmonic by the
+// refinement around the back-test's rate, and only if its amplitudes are plausible). The float
+// counterpart of train/controllers/obstacle_forecast.hpp (the oracle's `obstacle=observed`), for
+// the safety filter's planner: heap-free, exception-free, fixed loop bounds, canonical arithmetic
+// (docs/arithmetic.md; cos/sin from det_sin_cos, per sample by rotation). The caller owns
+// HarmonicForecastState.
+#pragma once
+
+#include <cmath>  // std::sqrt only (correctly rounded by IEEE: bit-exact everywhere)
+
+#include "evade/runtime/det_math.hpp"
+#include "evade/runtime/finite.hpp"
+#include "evade/runtime/strict_fp.hpp"
+
+EVADE_STRICT_FP_BEGIN
+namespace evade {
+
+constexpr int kHarmonicMaxWindow = 40;
+constexpr int kHarmonicMinWindow = 8;  // fewer samples: the line only
+constexpr int kHarmonicLineWindow = 8;
+constexpr int kHarmonicBacktest = 3;
+constexpr int kHarmonicHistory = kHarmonicMaxWindow + kHarmonicBacktest;
+constexpr int kHarmonicMaxRates = 256;  // grid points
+constexpr int kHarmonicMaxRefine = 32;  // golden-section steps
+
+struct HarmonicForecastConfig {
+  float dt = 0.01f;         // [s] sample period (one per control cycle)
+  int window = 40;          // samples of the harmonic fit (kHarmonicMinWindow..kHarmonicMaxWindow)
+  float min_rate = 1.0f;    // [rad/s] the grid of angular rates
+  float max_rate = 27.0f;   // [rad/s] (above the benchmark's 8 pi)
+  float rate_step = 0.25f;  // [rad/s]
+  int refine = 16;          // golden-section fits (0..kHarmonicMaxRefine; below 2: none)
+  // Ridge on the amplitudes [m^2 per unit]: a slow rate over a short window makes cos and sin
+  // nearly collinear with 1 and t; without it the fit trades huge cancelling amplitudes for noise.
+  float ridge = 1e-4f;
+  float max_amplitude = 1.0f;  // [m] a harmonic fit with a larger amplitude is implausible
+};
+
+// Caller-owned; harmonic_forecast_reset() before the first sample.
+struct HarmonicForecastState {
+  float centre[kHarmonicHistory][3];  // ring buffer of observed centres
+  int newest;                         // index of the newest sample
+  int count;                          // samples held (0..kHarmonicHistory)
+};
+
+// The chosen model, times relative to the newest sample. model 0: no samples (origin);
+// 1: line (coef[a][0] + coef[a][1] t); 2: harmonic (+ coef[a][2] cos wt + coef[a][3] sin wt).
+struct HarmonicFit {
+  int model;
+  float w;
+  float coef[3][4];
+};
+
+inline void harmonic_forecast_reset(HarmonicForecastState* s) {
+  for (int i = 0; i < kHarmonicHistory; ++i)
+    for (int a = 0; a < 3; ++a) s->centre[i][a] = 0.0f;
+  s->newest = 0;
+  s->count = 0;
+}
+
+// Appends the newest observed centre; a non-finite one is skipped (the caller decides whether a
+// gap means reset).
+inline void harmonic_forecast_add(HarmonicForecastState* s, const float centre[3]) {
+  if (!(is_finite(centre[0]) && is_finite(centre[1]) && is_finite(centre[2]))) return;
+  s->newest = (s->newest + 1) % kHarmonicHistory;
+  for (int a = 0; a < 3; ++a) s->centre[s->newest][a] = centre[a];
+  if (s->count < kHarmonicHistory) ++s->count;
+}
+
+namespace harmonic_forecast_detail {
+
+// The sample `age` cycles before the newest, relative to the newest (translation invariance:
+// the constant term absorbs it, and the normal equations stay small in float).
+inline void sample(const HarmonicForecastState& s, int age, float x[3]) {
+  const int idx = (s.newest - age + kHarmonicHistory) % kHarmonicHistory;
+  for (int a = 0; a < 3; ++a) x[a] = s.centre[idx][a] - s.centre[s.newest][a];
+}
+
+// Least squares over ages first_age .. first_age + n - 1 (t = -age dt) on the first `terms` of
+// {1, t, cos wt, sin wt} (2: the line; 4: the harmonic, amplitudes with the ridge). Writes the
+// coefficients (relative to the newest sample) and the residual; false if singular.
+inline bool fit_at(const HarmonicForecastState& s, const HarmonicForecastConfig& cfg, int first_age,
+                   int n, int terms, float w, float coef[3][4], float* residual) {
+  float A[4][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
+  float b[3][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
+  float xx = 0.0f;
+  // cos/sin of w t along the samples by rotation: t falls by dt per older sample.
+  float c = 1.0f, sn = 0.0f, rc = 1.0f, rs = 0.0f;
+  if (terms > 2) {
+    det_sin_cos(-(w * (static_cast<float>(first_age) * cfg.dt)), &sn, &c);
+    det_sin_cos(w * cfg.dt, &rs, &rc);
+  }
+  for (int i = 0; i < n; ++i) {
+    const int age = first_age + i;
+    float x[3];
+    sample(s, age, x);
+    const float t = -(static_cast<float>(age) * cfg.dt);
+    const float phi[4] = {1.0f, t, c, sn};
+    for (int r = 0; r < terms; ++r) {
+      for (int col = 0; col < terms; ++col) A[r][col] = A[r][col] + phi[r] * phi[col];
+      for (int a = 0; a < 3; ++a) b[a][r] = b[a][r] + phi[r] * x[a];
+    }
+    xx = xx + ((x[0] * x[0] + x[1] * x[1]) + x[2] * x[2]);
+    // one sample older: angle w (t - dt) = w t - w dt
+    const float c_next = c * rc + sn * rs;
+    const float s_next = sn * rc - c * rs;
+    c = c_next;
+    sn = s_next;
+  }
+  if (terms > 2) {
+    A[2][2] = A[2][2] + cfg.ridge;
+    A[3][3] = A[3][3] + cfg.ridge;
+  }
+  // Cholesky of the terms x terms block, then three solves.
+  float L[4][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
+  for (int i = 0; i < terms; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      float acc = A[i][j];
+      for (int k = 0; k < j; ++k) acc = acc - L[i][k] * L[j][k];
+      if (i == j) {
+        if (!(acc > 0.0f)) return false;
+        L[i][i] = std::sqrt(acc);
+      } else {
+        L[i][j] = acc / L[j][j];
+      }
+    }
+  }
+  float res = xx;
+  for (int a = 0; a < 3; ++a) {
+    float y[4] = {0, 0, 0, 0};
+    for (int i = 0; i < terms; ++i) {
+      float acc = b[a][i];
+      for (int k = 0; k < i; ++k) acc = acc - L[i][k] * y[k];
+      y[i] = acc / L[i][i];
+    }
+    for (int i = 0; i < 4; ++i) coef[a][i] = 0.0f;
+    for (int i = terms - 1; i >= 0; --i) {
+      float acc = y[i];
+      for (int k = i + 1; k < terms; ++k) acc = acc - L[k][i] * coef[a][k];
+      coef[a][i] = acc / L[i][i];
+    }
+    for (int r = 0; r < terms; ++r) res = res - coef[a][r] * b[a][r];  // |X|^2 - x . b
+  }
+  *residual = res;
+  return is_finite(res);
+}
+
+// The line over the newest kHarmonicLineWindow samples from first_age on (fewer if fewer are
+// held): model 1, or model 1 holding the sample if only one.
+inline void fit_line(const HarmonicForecastState& s, const HarmonicForecastConfig& cfg,
+                     int first_age, HarmonicFit* f) {
+  int n = s.count - first_age;
+  if (n > kHarmonicLineWindow) n = kHarmonicLineWindow;
+  f->model = 1;
+  f->w = 0.0f;
+  for (int a = 0; a < 3; ++a)
+    for (int r = 0; r < 4; ++r) f->coef[a][r] = 0.0f;
+  float x[3];
+  sample(s, first_age, x);
+  for (int a = 0; a < 3; ++a) f->coef[a][0] = x[a];  // hold
+  float res;
+  float coef[3][4];
+  if (n >= 2 && fit_at(s, cfg, first_age, n, 2, 0.0f, coef, &res))
+    for (int a = 0; a < 3; ++a)
+      for (int r = 0; r < 4; ++r) f->coef[a][r] = coef[a][r];
+}
+
+inline bool plausible(const HarmonicFit& f, const HarmonicForecastConfig& cfg) {
+  const float m2 = cfg.max_amplitude * cfg.max_amplitude;
+  for (int a = 0; a < 3; ++a)
+    if (!(f.coef[a][2] * f.coef[a][2] + f.coef[a][3] * f.coef[a][3] <= m2)) return false;
+  return true;
+}
+
+// The harmonic over up to cfg.window samples from first_age on; false if too few or singular.
+// seed_rate > 0: only the refinement, around it (the rate the back-test found); otherwise the
+// grid first.
+inline bool fit_harmonic(const HarmonicForecastState& s, const HarmonicForecastConfig& cfg,
+                         int first_age, float seed_rate, HarmonicFit* best) {
+  const int window = cfg.window < kHarmonicMinWindow
+                         ? kHarmonicMinWindow
+                         : (cfg.window > kHarmonicMaxWindow ? kHarmonicMaxWindow : cfg.window);
+  int n = s.count - first_age;
+  if (n > window) n = window;
+  if (n < kHarmonicMinWindow) return false;
+  bool have = false;
+  float best_res = 0.0f;
+  // Fits at rate w, keeps the best; returns the residual (3e38 if singular).
+  auto fit_rate = [&](float w) {
+    float coef[3][4];
+    float res;
+    if (!fit_at(s, cfg, first_age, n, 4, w, coef, &res)) return 3.0e38f;
+    if (!have || res < best_res) {
+      have = true;
+      best_res = res;
+      best->w = w;
+      for (int a = 0; a < 3; ++a)
+        for (int r = 0; r < 4; ++r) best->coef[a][r] = coef[a][r];
+    }
+    return res;
+  };
+  const float step = cfg.rate_step > 1e-3f ? cfg.rate_step : 1e-3f;
+  float centre = seed_rate;
+  if (!(seed_rate > 0.0f)) {
+    for (int i = 0; i < kHarmonicMaxRates; ++i) {
+      const float w = cfg.min_rate + static_cast<float>(i) * step;
+      if (w > cfg.max_rate) break;
+      fit_rate(w);
+    }
+    if (!have) return false;
+    centre = best->w;
+  } else {
+    fit_rate(seed_rate);
+  }
+  // Golden section within one grid step of the centre (one fit per step): the rate is
+  // continuous, and a grid alone leaves a phase error that grows along the forecast.
+  const int refine =
+      cfg.refine < 0 ? 0 : (cfg.refine > kHarmonicMaxRefine ? kHarmonicMaxRefine : cfg.refine);
+  if (refine >= 2) {
+    const float g = 0.618034f;
+    float lo = centre - step, hi = centre + step;
+    float w1 = hi - g * (hi - lo), w2 = lo + g * (hi - lo);
+    float r1 = fit_rate(w1), r2 = fit_rate(w2);
+    for (int it = 2; it < refine; ++it) {
+      if (r1 < r2) {
+        hi = w2;
+        w2 = w1;
+        r2 = r1;
+        w1 = hi - g * (hi - lo);
+        r1 = fit_rate(w1);
+      } else {
+        lo = w1;
+        w1 = w2;
+        r1 = r2;
+        w2 = lo + g * (hi - lo);
+        r2 = fit_rate(w2);
+      }
+    }
+  }
+  if (!have) return false;
+  best->model = 2;
+  return true;
+}
+
+// Model value at time t (relative to the newest sample), relative to the newest sample.
+inline void eval_relative(const HarmonicFit& f, float t, float out[3]) {
+  float sn = 0.0f, c = 1.0f;
+  if (f.model == 2) det_sin_cos(f.w * t, &sn, &c);
+  for (int a = 0; a < 3; ++a) {
+    float x = f.coef[a][0] + f.coef[a][1] * t;
+    if (f.model == 2) x = (x + f.coef[a][2] * c) + f.coef[a][3] * sn;
+    out[a] = x;
+  }
+}
+
+}  // namespace harmonic_forecast_detail
+
+// Fits the model to the samples held (see the top of the file). Coefficients are absolute.
+inline HarmonicFit harmonic_forecast_fit(const HarmonicForecastConfig& cfg,
+                                         const HarmonicForecastState& s) {
+  using namespace harmonic_forecast_detail;
+  HarmonicFit out;
+  out.model = 0;
+  out.w = 0.0f;
+  for (int a = 0; a < 3; ++a)
+    for (int r = 0; r < 4; ++r) out.coef[a][r] = 0.0f;
+  if (s.count <= 0) return out;
+  fit_line(s, cfg, 0, &out);
+  if (s.count >= kHarmonicMinWindow + kHarmonicBacktest) {
+    // Back-test: fitted without the newest kHarmonicBacktest samples, which forecast them better?
+    HarmonicFit line_bt, harm_bt;
+    fit_line(s, cfg, kHarmonicBacktest, &line_bt);
+    if (fit_harmonic(s, cfg, kHarmonicBacktest, 0.0f, &harm_bt) && plausible(harm_bt, cfg)) {
+      float err_line = 0.0f, err_harm = 0.0f;
+      for (int age = kHarmonicBacktest - 1; age >= 0; --age) {
+        const float t = -(static_cast<float>(age) * cfg.dt);
+        float x[3], pl[3], ph[3];
+        sample(s, age, x);
+        eval_relative(line_bt, t, pl);
+        eval_relative(harm_bt, t, ph);
+        for (int a = 0; a < 3; ++a) {
+          err_line = err_line + (pl[a] - x[a]) * (pl[a] - x[a]);
+          err_harm = err_harm + (ph[a] - x[a]) * (ph[a] - x[a]);
+        }
+      }
+      HarmonicFit harm;
+      // Refitted on all samples around the back-test's rate (the grid again would cost as much
+      // as everything else).
+      if (err_harm < err_line && fit_harmonic(s, cfg, 0, harm_bt.w, &harm) && plausible(harm, cfg))
+        out = harm;
+    }
+  }
+  const int idx = s.newest;
+  for (int a = 0; a < 3; ++a) out.coef[a][0] = out.coef[a][0] + s.centre[idx][a];
+  return out;
+}
+
+// The forecast centre `tau` seconds after the newest sample (model 0: the origin).
+inline void harmonic_forecast_at(const HarmonicFit& f, float tau, float out[3]) {
+  harmonic_forecast_detail::eval_relative(f, tau, out);
+}
+
+}  // namespace evade
+EVADE_STRICT_FP_END

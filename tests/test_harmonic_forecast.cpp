@@ -1,0 +1,182 @@
+// The runtime's harmonic obstacle forecast (runtime/harmonic_forecast.hpp): exact paths are
+// forecast exactly, the model choice, noisy circles within the noise, the float forecast against
+// the oracle's double ObstacleForecast (train/controllers/obstacle_forecast.hpp) it ports,
+// non-finite samples, determinism.
+#include "evade/runtime/harmonic_forecast.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "controllers/obstacle_forecast.hpp"
+
+namespace evade {
+namespace {
+
+// A tilted circle of radius 0.15 m at `w` rad/s around (0.5, -0.2, 0.4), at time t.
+void circle(double w, double t, double out[3]) {
+  const double c = 0.15 * std::cos(w * t), s = 0.15 * std::sin(w * t);
+  out[0] = 0.5 + c;
+  out[1] = -0.2 + 0.8 * s;
+  out[2] = 0.4 + 0.6 * s;
+}
+
+double distance3(const float a[3], const double b[3]) {
+  double s = 0;
+  for (int k = 0; k < 3; ++k) s += (a[k] - b[k]) * (a[k] - b[k]);
+  return std::sqrt(s);
+}
+
+void feed(HarmonicForecastState* st, const double x[3]) {
+  const float f[3] = {static_cast<float>(x[0]), static_cast<float>(x[1]), static_cast<float>(x[2])};
+  harmonic_forecast_add(st, f);
+}
+
+// Fast circles: the rate and the arc to a few millimetres (the amplitude ridge biases the rate a
+// little: 12 rad/s is fitted as 11.98, 3.5 mm off after 250 ms). A slow one (3.5 rad/s: 1.4 rad of
+// arc in the 0.4 s window) leaves the rate poorly determined, and the ridge trades it for the line
+// terms: only the near forecast is exact.
+TEST(HarmonicForecast, AnExactCircleIsForecastAlongItsArc) {
+  HarmonicForecastConfig cfg;
+  for (double w : {3.5, 12.0, 25.0}) {
+    HarmonicForecastState st;
+    harmonic_forecast_reset(&st);
+    for (int k = 0; k < 60; ++k) {
+      double x[3];
+      circle(w, k * 0.01, x);
+      feed(&st, x);
+    }
+    const HarmonicFit fit = harmonic_forecast_fit(cfg, st);
+    EXPECT_EQ(fit.model, 2) << w;
+    if (w > 10.0) {
+      EXPECT_NEAR(fit.w, w, 0.05) << w;
+    }
+    for (double tau : {0.05, 0.15, 0.25}) {
+      if (w < 10.0 && tau > 0.05) continue;
+      float got[3];
+      harmonic_forecast_at(fit, static_cast<float>(tau), got);
+      double want[3];
+      circle(w, 0.59 + tau, want);
+      EXPECT_LT(distance3(got, want), 5e-3) << "w " << w << " tau " << tau;
+    }
+  }
+}
+
+TEST(HarmonicForecast, AStraightLineIsForecastAsALine) {
+  HarmonicForecastConfig cfg;
+  HarmonicForecastState st;
+  harmonic_forecast_reset(&st);
+  const double v[3] = {1.2, -0.4, 0.3};
+  for (int k = 0; k < 50; ++k) {
+    const double x[3] = {0.1 + v[0] * k * 0.01, -0.3 + v[1] * k * 0.01, 0.2 + v[2] * k * 0.01};
+    feed(&st, x);
+  }
+  const HarmonicFit fit = harmonic_forecast_fit(cfg, st);
+  ASSERT_GE(fit.model, 1);
+  float got[3];
+  harmonic_forecast_at(fit, 0.2f, got);
+  const double want[3] = {0.1 + v[0] * 0.69, -0.3 + v[1] * 0.69, 0.2 + v[2] * 0.69};
+  EXPECT_LT(distance3(got, want), 1e-3);
+}
+
+TEST(HarmonicForecast, FewSamplesGiveTheLineOrTheSampleHeld) {
+  HarmonicForecastConfig cfg;
+  HarmonicForecastState st;
+  harmonic_forecast_reset(&st);
+  EXPECT_EQ(harmonic_forecast_fit(cfg, st).model, 0);
+  const double x0[3] = {0.3, 0.2, 0.1};
+  feed(&st, x0);
+  HarmonicFit fit = harmonic_forecast_fit(cfg, st);
+  EXPECT_EQ(fit.model, 1);
+  float got[3];
+  harmonic_forecast_at(fit, 0.1f, got);
+  EXPECT_LT(distance3(got, x0), 1e-7);  // one sample: held
+  for (int k = 1; k < kHarmonicMinWindow + kHarmonicBacktest - 1; ++k) {
+    double x[3];
+    circle(10.0, k * 0.01, x);
+    feed(&st, x);
+    EXPECT_EQ(harmonic_forecast_fit(cfg, st).model, 1) << k;  // too few for the harmonic
+  }
+}
+
+TEST(HarmonicForecast, NonFiniteSamplesAreSkipped) {
+  HarmonicForecastState st;
+  harmonic_forecast_reset(&st);
+  const float bad[3] = {0.1f, NAN, 0.2f};
+  harmonic_forecast_add(&st, bad);
+  EXPECT_EQ(st.count, 0);
+  const float inf[3] = {INFINITY, 0.0f, 0.0f};
+  harmonic_forecast_add(&st, inf);
+  EXPECT_EQ(st.count, 0);
+}
+
+// Noisy circles (5 mm per axis, the benchmark's observation noise): the float forecast is as good
+// as the double one it ports (which refits the whole grid after the back-test where this one
+// refines around the back-test's rate, so single forecasts can differ by centimetres where the
+// residual has two minima): mean errors against the truth at 100 ms within 3 mm of each other,
+// and a few cm (the method's own error; its worst, ~11 cm at 9 rad/s, is where the back-test
+// picks the line).
+TEST(HarmonicForecast, MatchesTheOraclesDoubleForecastOnNoisyCircles) {
+  HarmonicForecastConfig cfg;  // the double one's grid and refinement
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  double sum_gap = 0.0, sum_truth = 0.0, sum_ref_truth = 0.0;
+  int harmonic = 0, compared = 0;
+  for (double w : {4.0, 9.0, 16.0, 24.0}) {
+    HarmonicForecastState st;
+    harmonic_forecast_reset(&st);
+    ObstacleForecast reference(cfg.window, 0.01);
+    for (int k = 0; k < 80; ++k) {
+      double x[3];
+      circle(w, k * 0.01, x);
+      for (double& c : x) c += noise(rng);
+      feed(&st, x);
+      reference.add(x);
+      if (k < 45) continue;
+      const HarmonicFit fit = harmonic_forecast_fit(cfg, st);
+      harmonic += fit.model == 2;
+      float got[3];
+      harmonic_forecast_at(fit, 0.1f, got);
+      double ref[3], truth[3];
+      reference.predict(0.1, ref);
+      circle(w, k * 0.01 + 0.1, truth);
+      if (fit.model == 2 && reference.harmonic()) {
+        sum_gap += distance3(got, ref);
+        ++compared;
+      }
+      sum_truth += distance3(got, truth);
+      const float ref_f[3] = {static_cast<float>(ref[0]), static_cast<float>(ref[1]),
+                              static_cast<float>(ref[2])};
+      sum_ref_truth += distance3(ref_f, truth);
+    }
+  }
+  EXPECT_GT(harmonic, 100);
+  EXPECT_GT(compared, 100);
+  EXPECT_LT(sum_gap / compared, 5e-3);
+  EXPECT_LT(sum_truth / (4 * 35), sum_ref_truth / (4 * 35) + 3e-3);
+  EXPECT_LT(sum_truth / (4 * 35), 0.03);
+}
+
+TEST(HarmonicForecast, SameSamplesGiveTheSameBits) {
+  HarmonicForecastConfig cfg;
+  HarmonicFit fits[2];
+  for (HarmonicFit& f : fits) {
+    HarmonicForecastState st;
+    harmonic_forecast_reset(&st);
+    std::mt19937 rng(9);
+    std::normal_distribution<double> noise(0.0, 0.005);
+    for (int k = 0; k < 50; ++k) {
+      double x[3];
+      circle(14.0, k * 0.01, x);
+      for (double& c : x) c += noise(rng);
+      feed(&st, x);
+    }
+    f = harmonic_forecast_fit(cfg, st);
+  }
+  EXPECT_EQ(std::memcmp(&fits[0], &fits[1], sizeof(HarmonicFit)), 0);
+}
+
+}  // namespace
+}  // namespace evade
