@@ -18,6 +18,11 @@ evade_warnings(evade_shipped_policy_filtered)
 if(EVADE_HOST_NATIVE)
   target_compile_options(evade_shipped_policy_filtered PRIVATE -march=native)
 endif()
+# ... and in the filter's planning mode (models/safety_filter_planning.json: planner 1), for its
+# golden vectors in the tests and the bit-exactness matrix.
+evade_add_policy(TARGET evade_shipped_policy_planning MODEL policy.safetensors
+                 SAFETY_FILTER SAFETY_FILTER_PARAMS safety_filter_planning.json)
+evade_warnings(evade_shipped_policy_planning)
 
 # The same model in the fma arithmetic (docs/arithmetic.md: each dense-layer multiply-add fused),
 # for the tests, the bit-exactness matrix and BM_PolicyGenerated/fma.

@@ -5,10 +5,13 @@ and a fault-injection table (combined dataset) of the policy with and without th
 
 Usage: scripts/table2.py [--seeds 10] [--episodes 100] [--seed-base 1000000000]
                          [--out docs/results] [--model models/policy.safetensors]
-                         [--filter models/safety_filter.json] [--supervisor ARGS] [--oracle]
+                         [--filter models/safety_filter.json]
+                         [--planning-filter models/safety_filter_planning.json]
+                         [--supervisor ARGS] [--oracle]
                          [--no-faults] [--threads 2]
 
-Rows: the shipped policy (`policy:`), the policy under the safety filter (`policy+filter:`), the
+Rows: the shipped policy (`policy:`), the policy under the safety filter (`policy+filter:`) in
+its projection and its planning mode (docs/safety_filter.md), the
 Ceres-fitted APF of each dataset (`apf:models/apf_DATASET.json`), the scripted no-avoidance servo,
 and with --oracle the privileged planner (`oracle`, slow). Collisions are given with their
 moving / standstill split (benchmark v2, item 3). `policy+apf:` is not a Table II row: with no
@@ -75,6 +78,8 @@ def main():
     ap.add_argument("--model", default="models/policy.safetensors")
     ap.add_argument("--supervisor", default="", help="extra policy+apf arguments, e.g. clearance=0.05,hold=10")
     ap.add_argument("--filter", default="models/safety_filter.json", help="safety filter parameter file")
+    ap.add_argument("--planning-filter", default="models/safety_filter_planning.json",
+                    help="safety filter parameter file of the planning-mode row")
     ap.add_argument("--oracle", action="store_true", help="add the oracle row (slow)")
     ap.add_argument("--no-faults", action="store_true", help="skip the fault-injection table")
     ap.add_argument("--evade", default="build/bin/evade")
@@ -90,6 +95,8 @@ def main():
          lambda d: f"policy+filter:{args.model},{args.filter}"),
         ("Ceres APF (`apf:models/apf_DATASET.json`)", "apf", lambda d: f"apf:models/apf_{d}.json"),
         ("scripted servo (no avoidance)", "scripted", lambda d: "scripted"),
+        ("RL + safety filter, planning mode (`policy+filter:`)", "policy_filter_planning",
+         lambda d: f"policy+filter:{args.model},{args.planning_filter}"),
     ]
     if args.oracle:
         rows.append(("oracle (privileged planner, `oracle`)", "oracle", lambda d: "oracle"))
@@ -103,8 +110,8 @@ def main():
              ""]
     lines.append("| controller | metric | 1D | 2D | 3D | combined |")
     lines.append("|---|---|---|---|---|---|")
-    order = ["APF (paper)", rows[2][0], "RL (paper)", rows[0][0], rows[1][0], rows[3][0]] + \
-        [r[0] for r in rows[4:]]
+    order = ["APF (paper)", rows[2][0], "RL (paper)", rows[0][0], rows[1][0], rows[4][0], rows[3][0]] + \
+        [r[0] for r in rows[5:]]
     for name in order:
         src = PAPER.get(name) or results[name]
         n = 4 if name in results else 3

@@ -38,7 +38,8 @@ evade_warnings(codegen_test_rich_int8)
 evade_add_test(test_codegen
   SOURCES test_codegen.cpp test_codegen_cli.cpp test_generated_policy.cpp test_codegen_filter.cpp
           test_codegen_fma.cpp test_codegen_int8.cpp
-  LIBS evade::codegen evade_shipped_policy evade_shipped_policy_filtered codegen_test_rich
+  LIBS evade::codegen evade_shipped_policy evade_shipped_policy_filtered
+       evade_shipped_policy_planning codegen_test_rich
        evade_shipped_policy_fma codegen_test_rich_fma evade_shipped_policy_int8
        codegen_test_rich_int8)
 target_compile_definitions(test_codegen PRIVATE EVADE_TEST_RICH_MODEL="${EVADE_TEST_RICH_MODEL}"
@@ -55,13 +56,14 @@ if(EVADE_BUILD_TRAIN)
   add_dependencies(test_policy_train evade)
 endif()
 
-# Generated code of both models (and the shipped one with the safety filter), compiled by g++ / clang++ / aarch64 / 32-bit Arm at every
+# Generated code of both models (and the shipped one with the safety filter, projection and planning mode), compiled by g++ / clang++ / aarch64 / 32-bit Arm at every
 # optimisation level with default contraction, must reproduce the golden bits.
 add_test(NAME codegen_bitexact_matrix
   COMMAND ${CMAKE_SOURCE_DIR}/scripts/bitexact_matrix.sh --work ${CMAKE_CURRENT_BINARY_DIR}/bitexact
           $<TARGET_PROPERTY:evade_shipped_policy,EVADE_POLICY_DIR>:evade_shipped_policy
           $<TARGET_PROPERTY:codegen_test_rich,EVADE_POLICY_DIR>:codegen_test_rich
           $<TARGET_PROPERTY:evade_shipped_policy_filtered,EVADE_POLICY_DIR>:evade_shipped_policy_filtered
+          $<TARGET_PROPERTY:evade_shipped_policy_planning,EVADE_POLICY_DIR>:evade_shipped_policy_planning:reduced
           $<TARGET_PROPERTY:codegen_test_rich_fma,EVADE_POLICY_DIR>:codegen_test_rich_fma
           $<TARGET_PROPERTY:evade_shipped_policy_fma,EVADE_POLICY_DIR>:evade_shipped_policy_fma:reduced
           $<TARGET_PROPERTY:codegen_test_rich_int8,EVADE_POLICY_DIR>:codegen_test_rich_int8:reduced)

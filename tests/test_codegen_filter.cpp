@@ -19,6 +19,8 @@
 #include "evade_shipped_policy.hpp"
 #include "evade_shipped_policy_filtered.hpp"
 #include "evade_shipped_policy_filtered_golden.hpp"
+#include "evade_shipped_policy_planning.hpp"
+#include "evade_shipped_policy_planning_golden.hpp"
 
 namespace {
 
@@ -38,6 +40,26 @@ TEST(GeneratedFilter, ParametersAreTheFilesAndTheDefaults) {
   constexpr evade::SafetyFilterConfig generated = filtered::safety_filter_config();  // constexpr
   EXPECT_TRUE(same_config(generated, evade::load_safety_filter_param_file(kParams)));
   EXPECT_TRUE(same_config(generated, evade::SafetyFilterConfig{}));
+}
+
+// The planning mode (models/safety_filter_planning.json) in generated code: its parameters are
+// the file's, it reproduces its golden vectors (made by the reference path, evade-codegen), and
+// the golden approach makes the planner choose backups.
+TEST(GeneratedFilter, PlanningModeIsTheFileAndReproducesItsGoldenVectors) {
+  namespace planning = evade_shipped_policy_planning;
+  constexpr evade::SafetyFilterConfig generated = planning::safety_filter_config();
+  EXPECT_EQ(generated.planner, 1);
+  EXPECT_TRUE(same_config(generated, evade::load_safety_filter_param_file(
+                                         EVADE_SOURCE_DIR "/models/safety_filter_planning.json")));
+  const auto r = planning::golden::check_all();
+  EXPECT_GT(r.compared, 0);
+  EXPECT_EQ(r.mismatches, 0);
+  int acted = 0;
+  for (int k = 0; k < planning::golden::kNumApproachSteps; ++k) {
+    const uint32_t flags = planning::golden::kApproachFilterFlags[k];
+    acted += (flags & evade::kSfActed) && !(flags & evade::kSfStop);
+  }
+  EXPECT_GE(acted, 3);
 }
 
 TEST(GeneratedFilter, ReproducesItsGoldenVectors) {
