@@ -120,7 +120,7 @@ struct SafetyFilterConfig {
   float plan_margin_growth = 0.0f;  // [m/s] added to plan_margin per second of look-ahead
   int forecast_window = 40;         // samples of the harmonic fit (8..kHarmonicMaxWindow)
   float forecast_rate_step = 1.0f;  // [rad/s] grid of the harmonic fit's rate
-  int forecast_refine = 8;          // golden-section steps after the grid
+  int forecast_refine = 8;          // golden-section fits after the grid (below 2: none)
 };
 
 // The planner's seed of its escape directions (safety_filter_reset).
