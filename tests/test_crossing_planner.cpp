@@ -148,5 +148,42 @@ TEST(CrossingPlanner, SameInputsGiveTheSameBits) {
   EXPECT_EQ(std::memcmp(outs[0], outs[1], sizeof outs[0]), 0);
 }
 
+// Every command of every plan is written, also after the step that decided its score (a
+// contact early in the held plan): leftovers in the scratch plans never reach the output or the
+// next cycle's shifted plan.
+TEST(CrossingPlanner, OutputsDoNotDependOnLeftoverScratch) {
+  CrossingPlannerConfig cfg;
+  const Vec3<float> mid = forearm_middle(kHome);
+  const float target[3] = {0.5f, -0.3f, 0.3f};
+  const float zero[kJ] = {0, 0, 0, 0, 0, 0};
+  float outs[2][30][kJ];
+  for (int pass = 0; pass < 2; ++pass) {
+    CrossingPlannerState st;
+    crossing_planner_reset(&st, 3);
+    float q[kJ], v[kJ];
+    for (int j = 0; j < kJ; ++j) {
+      q[j] = kHome[j];
+      v[j] = 0.0f;
+    }
+    for (int k = 0; k < 30; ++k) {
+      if (pass == 1)  // garbage in the scratch before every cycle
+        for (int b = 0; b < 2; ++b)
+          for (int t = 0; t < kPlannerMaxHorizon; ++t)
+            for (int j = 0; j < kJ; ++j) st.work[b][t][j] = 1e3f * static_cast<float>(t + j + k);
+      Vec3<float> centres[kPlannerMaxHorizon + 1];
+      line_centres(mid - Vec3<float>{0.0f, 0.0f, 0.25f}, {0.0f, 0.0f, 1.0f}, 2.0f, k, cfg.horizon,
+                   cfg.dt, centres);
+      const CrossingPlannerInputs in{q, v, zero, target, 0.06f, centres};
+      const CrossingPlannerOutput out = crossing_planner_step(cfg, &st, in);
+      std::memcpy(outs[pass][k], out.qdot, sizeof out.qdot);
+      for (int j = 0; j < kJ; ++j) {
+        v[j] = out.qdot[j];
+        q[j] = q[j] + v[j] * cfg.dt;
+      }
+    }
+  }
+  EXPECT_EQ(std::memcmp(outs[0], outs[1], sizeof outs[0]), 0);
+}
+
 }  // namespace
 }  // namespace evade

@@ -135,7 +135,10 @@ inline void retreat_command(const Frame<float> frame[ur5e::kNumLinks],
   for (int j = 0; j < ur5e::kNumJoints; ++j) u[j] = gmax > 1e-9f ? (g[j] * max_speed) / gmax : 0.0f;
 }
 
-// Simulates `plan` over `horizon` cycles; writes its commands and returns its score.
+// Simulates `plan` over `horizon` cycles and returns its score. Writes all `horizon` of its
+// commands (the shifted plan of the next cycle reads them), also those after the step that
+// decided the score (a contact, leaving the box, success): from there on without simulating
+// (a retreat keeps its last direction).
 inline float rollout(const CrossingPlannerConfig& cfg, const CrossingPlannerState& st,
                      const CrossingPlannerInputs& in, int horizon, const Plan& plan,
                      float cmds[kPlannerMaxHorizon][ur5e::kNumJoints]) {
@@ -154,11 +157,15 @@ inline float rollout(const CrossingPlannerConfig& cfg, const CrossingPlannerStat
   forward_kinematics(q, &fk);
   capsule_segments(fk.frame, seg);
   float violation = 0.0f, min_clear = 1e9f;
+  float score = kContactTier;  // horizon 0: never changed
+  bool decided = false;
   for (int t = 0; t < horizon; ++t) {
     float* u = cmds[t];
     const bool prefix = plan.kind != kHold && t < plan.steps;
     for (int j = 0; j < kJ; ++j) u[j] = in.nominal[j];
-    if (prefix) {
+    if (prefix && decided && plan.kind == kRetreat) {
+      for (int j = 0; j < kJ; ++j) u[j] = cmds[t - 1][j];  // t > 0: decided at an earlier step
+    } else if (prefix) {
       switch (plan.kind) {
         case kShifted:
           for (int j = 0; j < kJ; ++j) u[j] = st.plan[t + 1][j];
@@ -177,6 +184,7 @@ inline float rollout(const CrossingPlannerConfig& cfg, const CrossingPlannerStat
       }
       for (int j = 0; j < kJ; ++j) u[j] = clip(u[j], -cfg.max_speed, cfg.max_speed);
     }
+    if (decided) continue;
     for (int s = 0; s < cfg.substeps; ++s) {
       for (int j = 0; j < kJ; ++j) {
         servo[j] = servo[j] + clip(u[j] - servo[j], -max_delta, max_delta);
@@ -188,7 +196,11 @@ inline float rollout(const CrossingPlannerConfig& cfg, const CrossingPlannerStat
     const float clear = obstacle_clearance(seg, in.centres[t + 1], in.obstacle_radius);
     const float self_c = self_clearance(seg), floor_c = floor_clearance(seg);
     const float self = self_c < floor_c ? self_c : floor_c;
-    if (!(clear > 0.0f) || !(self > 0.0f)) return kContactTier + 1e3f * static_cast<float>(t + 1);
+    if (!(clear > 0.0f) || !(self > 0.0f)) {
+      score = kContactTier + 1e3f * static_cast<float>(t + 1);
+      decided = true;
+      continue;
+    }
     if (clear < min_clear) min_clear = clear;
     const float margin = cfg.margin + cfg.margin_growth * (static_cast<float>(t + 1) * cfg.dt);
     const float v_obs = (margin - clear) / margin;
@@ -197,25 +209,35 @@ inline float rollout(const CrossingPlannerConfig& cfg, const CrossingPlannerStat
     if (v_self > violation) violation = v_self;
     // The joint range (less kJointMargin) counts as the box: past it the filter's input check
     // would stop the arm.
+    bool outside = false;
     for (int j = 0; j < kJ; ++j)
-      if (!(q[j] >= static_cast<float>(ur5e::kJointLower[j]) + kJointMargin &&
-            q[j] <= static_cast<float>(ur5e::kJointUpper[j]) - kJointMargin))
-        return kBoundaryScore;
+      outside = outside || !(q[j] >= static_cast<float>(ur5e::kJointLower[j]) + kJointMargin &&
+                             q[j] <= static_cast<float>(ur5e::kJointUpper[j]) - kJointMargin);
     for (int k = 0; k < ur5e::kNumReferencePoints; ++k) {
       const float p[3] = {fk.points[k].x, fk.points[k].y, fk.points[k].z};
       for (int a = 0; a < 3; ++a)
-        if (!(p[a] >= static_cast<float>(spec::kBoundaryLo[a]) &&
-              p[a] <= static_cast<float>(spec::kBoundaryHi[a])))
-          return kBoundaryScore;
+        outside = outside || !(p[a] >= static_cast<float>(spec::kBoundaryLo[a]) &&
+                               p[a] <= static_cast<float>(spec::kBoundaryHi[a]));
+    }
+    if (outside) {
+      score = kBoundaryScore;
+      decided = true;
+      continue;
     }
     const float d = std::sqrt(norm_squared(fk.frame[kJ].p - target));
     const bool success = d <= static_cast<float>(spec::kSuccessDistance) - kSuccessSlack;
     const float bonus = kClearanceWeight * (min_clear < kClearanceCap ? min_clear : kClearanceCap);
-    if (violation > 0.0f && (success || t == horizon - 1)) return -kViolationScale * violation;
-    if (success) return (kSuccessTier - kSuccessStepWeight * static_cast<float>(t)) + bonus;
-    if (t == horizon - 1) return (kSafeTier - kDistanceWeight * d) + bonus;
+    if (violation > 0.0f && (success || t == horizon - 1)) {
+      score = -kViolationScale * violation;
+      decided = true;
+    } else if (success) {
+      score = (kSuccessTier - kSuccessStepWeight * static_cast<float>(t)) + bonus;
+      decided = true;
+    } else if (t == horizon - 1) {
+      score = (kSafeTier - kDistanceWeight * d) + bonus;
+    }
   }
-  return kContactTier;  // horizon 0: never reached
+  return score;
 }
 
 // A float in [-1, 1) from 24 random bits (exact).
