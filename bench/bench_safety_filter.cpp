@@ -46,6 +46,8 @@ Case make_case(int capsule, float t, float radius) {
   }
   c.in.raw.target[0] = 0.5f, c.in.raw.target[1] = -0.3f, c.in.raw.target[2] = 0.3f;
   c.in.raw.obstacle_radius = radius;
+  c.in.raw.obstacle_age = 0.0f;  // ideal perception: fresh every cycle
+  c.in.raw.obstacle_new = 1;
   c.in.qdot_nominal = c.nominal;
   for (int i = 0; i < 8; ++i) {
     const float back = 0.01f * static_cast<float>(7 - i);  // 1 m/s
@@ -111,6 +113,8 @@ Case make_planning_case(float offset) {
   }
   c.in.raw.target[0] = 0.5f, c.in.raw.target[1] = -0.3f, c.in.raw.target[2] = 0.3f;
   c.in.raw.obstacle_radius = 0.06f;
+  c.in.raw.obstacle_age = 0.0f;  // ideal perception: fresh every cycle
+  c.in.raw.obstacle_new = 1;
   c.in.qdot_nominal = c.nominal;
   for (int i = 0; i < 45; ++i) {
     const float a = 12.0f * 0.01f * static_cast<float>(i - 44);

@@ -31,7 +31,7 @@ double distance3(const float a[3], const double b[3]) {
 
 void feed(HarmonicForecastState* st, const double x[3]) {
   const float f[3] = {static_cast<float>(x[0]), static_cast<float>(x[1]), static_cast<float>(x[2])};
-  harmonic_forecast_add(st, f);
+  harmonic_forecast_add(st, f, 0.01f);
 }
 
 // Fast circles: the rate and the arc to a few millimetres (the amplitude ridge biases the rate a
@@ -105,10 +105,10 @@ TEST(HarmonicForecast, NonFiniteSamplesAreSkipped) {
   HarmonicForecastState st;
   harmonic_forecast_reset(&st);
   const float bad[3] = {0.1f, NAN, 0.2f};
-  harmonic_forecast_add(&st, bad);
+  harmonic_forecast_add(&st, bad, 0.01f);
   EXPECT_EQ(st.count, 0);
   const float inf[3] = {INFINITY, 0.0f, 0.0f};
-  harmonic_forecast_add(&st, inf);
+  harmonic_forecast_add(&st, inf, 0.01f);
   EXPECT_EQ(st.count, 0);
 }
 

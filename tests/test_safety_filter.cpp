@@ -28,6 +28,7 @@ RawInputs inputs_at(const float q[kJ], float cx, float cy, float cz, float radiu
   raw.obstacle_centre[1] = cy;
   raw.obstacle_centre[2] = cz;
   raw.obstacle_radius = radius;
+  raw.obstacle_new = 1;  // a fresh measurement every cycle (ideal perception)
   return raw;
 }
 

@@ -65,11 +65,13 @@ FilterPass run_filtered(const FirmwareConfig& filtered, FirmwareState* state) {
   for (int k = 0; k < rec::kNumCycles; ++k) {
     ReplayHal hal(rec::kCycles[k]);
     SafetyFilterState before = state->filter;
+    const bool had_stamp = state->has_obstacle_stamp;
+    const uint32_t last_stamp = state->obstacle_stamp_us;
     const CycleOutput& out = firmware_cycle(filtered, state, hal);
     h = hash_cycle_output(h, out);
     p.acted += (out.filter_flags & kSfActed) && !(out.filter_flags & kSfStop);
     p.stop += (out.filter_flags & kSfStop) != 0;
-    SafetyFilterInputs fi;
+    SafetyFilterInputs fi = {};
     JointSample joints;
     ObstacleSample obstacle;
     hal.read_joints(&joints);
@@ -78,6 +80,8 @@ FilterPass run_filtered(const FirmwareConfig& filtered, FirmwareState* state) {
     for (int j = 0; j < ur5e::kNumJoints; ++j) fi.raw.q[j] = joints.q[j];
     for (int a = 0; a < 3; ++a) fi.raw.obstacle_centre[a] = obstacle.centre[a];
     fi.raw.obstacle_radius = obstacle.radius;
+    obstacle_stamp_inputs(had_stamp, last_stamp, hal.now_us(), obstacle.stamp_us,
+                          &fi.raw.obstacle_age, &fi.raw.obstacle_new);
     fi.qdot_nominal = out.policy_qdot;
     const uint32_t start = replay_timer_ticks();
     const SafetyFilterOutput again = safety_filter_step(filtered.filter.config, &before, fi);

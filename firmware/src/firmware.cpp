@@ -36,6 +36,12 @@ void firmware_reset(const FirmwareConfig& config, FirmwareState* state) {
   state->has_obstacle_stamp = false;
 }
 
+void obstacle_stamp_inputs(bool has_last, uint32_t last_stamp_us, uint32_t now_us,
+                           uint32_t stamp_us, float* age, uint32_t* is_new) {
+  *age = static_cast<float>(now_us - stamp_us) * 1e-6f;
+  *is_new = !has_last || stamp_us != last_stamp_us ? 1u : 0u;
+}
+
 const CycleOutput& firmware_compute(const FirmwareConfig& config, FirmwareState* state,
                                     const CycleInputs& in) {
   RawInputs raw{};
@@ -45,11 +51,8 @@ const CycleOutput& firmware_compute(const FirmwareConfig& config, FirmwareState*
     raw.obstacle_centre[a] = in.obstacle.centre[a];
   }
   raw.obstacle_radius = in.obstacle.radius;
-  // The measurement's age from its stamp (wrap-around arithmetic; a stamp from the future reads
-  // as a huge age, which the supervisor's rule 2 stops on), and whether it is new this cycle.
-  raw.obstacle_age = static_cast<float>(in.now_us - in.obstacle.stamp_us) * 1e-6f;
-  raw.obstacle_new =
-      !state->has_obstacle_stamp || in.obstacle.stamp_us != state->obstacle_stamp_us ? 1u : 0u;
+  obstacle_stamp_inputs(state->has_obstacle_stamp, state->obstacle_stamp_us, in.now_us,
+                        in.obstacle.stamp_us, &raw.obstacle_age, &raw.obstacle_new);
   state->obstacle_stamp_us = in.obstacle.stamp_us;
   state->has_obstacle_stamp = true;
 

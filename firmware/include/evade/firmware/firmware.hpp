@@ -62,6 +62,12 @@ struct FirmwareState {
 // Start (or restart) the controller: zero command, empty histories, counters cleared.
 void firmware_reset(const FirmwareConfig& config, FirmwareState* state);
 
+// The obstacle measurement's age [s] from its stamp (wrap-around arithmetic; a stamp from the
+// future reads as a huge age, which the supervisor's rule 2 stops on), and whether it is new
+// since the last cycle's stamp (`last_stamp_us`, if `has_last`). firmware_compute() uses it.
+void obstacle_stamp_inputs(bool has_last, uint32_t last_stamp_us, uint32_t now_us,
+                           uint32_t stamp_us, float* age, uint32_t* is_new);
+
 // The cycle's computation on inputs already read; updates state->last and the counters.
 const CycleOutput& firmware_compute(const FirmwareConfig& config, FirmwareState* state,
                                     const CycleInputs& in);

@@ -48,6 +48,7 @@ struct HarmonicForecastConfig {
 // Caller-owned; harmonic_forecast_reset() before the first sample.
 struct HarmonicForecastState {
   float centre[kHarmonicHistory][3];  // ring buffer of observed centres
+  float age[kHarmonicHistory];        // [s] each sample's capture time before now
   int newest;                         // index of the newest sample
   int count;                          // samples held (0..kHarmonicHistory)
 };
@@ -63,16 +64,25 @@ struct HarmonicFit {
 inline void harmonic_forecast_reset(HarmonicForecastState* s) {
   for (int i = 0; i < kHarmonicHistory; ++i)
     for (int a = 0; a < 3; ++a) s->centre[i][a] = 0.0f;
+  for (int i = 0; i < kHarmonicHistory; ++i) s->age[i] = 0.0f;
   s->newest = 0;
   s->count = 0;
 }
 
-// Appends the newest observed centre; a non-finite one is skipped (the caller decides whether a
-// gap means reset).
-inline void harmonic_forecast_add(HarmonicForecastState* s, const float centre[3]) {
+// One cycle: every sample ages by dt; a new measurement (is_new), captured `age` seconds ago, is
+// appended (a non-finite one, or one older than the newest held, is skipped: the caller decides
+// whether a gap means reset). Uniform, fresh sampling (the `ideal` perception): age 0, new every
+// cycle.
+inline void harmonic_forecast_add(HarmonicForecastState* s, const float centre[3], float dt,
+                                  float age = 0.0f, bool is_new = true) {
+  for (int i = 0; i < kHarmonicHistory; ++i) s->age[i] = s->age[i] + dt;
+  if (!is_new) return;
   if (!(is_finite(centre[0]) && is_finite(centre[1]) && is_finite(centre[2]))) return;
+  if (!(age >= 0.0f && age < 1.0f)) return;
+  if (s->count > 0 && !(age < s->age[s->newest])) return;
   s->newest = (s->newest + 1) % kHarmonicHistory;
   for (int a = 0; a < 3; ++a) s->centre[s->newest][a] = centre[a];
+  s->age[s->newest] = age;
   if (s->count < kHarmonicHistory) ++s->count;
 }
 
@@ -80,9 +90,11 @@ namespace harmonic_forecast_detail {
 
 // The sample `age` cycles before the newest, relative to the newest (translation invariance:
 // the constant term absorbs it, and the normal equations stay small in float).
-inline void sample(const HarmonicForecastState& s, int age, float x[3]) {
+// Its time relative to now (-its age) in *t.
+inline void sample(const HarmonicForecastState& s, int age, float x[3], float* t = nullptr) {
   const int idx = (s.newest - age + kHarmonicHistory) % kHarmonicHistory;
   for (int a = 0; a < 3; ++a) x[a] = s.centre[idx][a] - s.centre[s.newest][a];
+  if (t) *t = -s.age[idx];
 }
 
 // Least squares over ages first_age .. first_age + n - 1 (t = -age dt) on the first `terms` of
@@ -93,28 +105,18 @@ inline bool fit_at(const HarmonicForecastState& s, const HarmonicForecastConfig&
   float A[4][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
   float b[3][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
   float xx = 0.0f;
-  // cos/sin of w t along the samples by rotation: t falls by dt per older sample.
-  float c = 1.0f, sn = 0.0f, rc = 1.0f, rs = 0.0f;
-  if (terms > 2) {
-    det_sin_cos(-(w * (static_cast<float>(first_age) * cfg.dt)), &sn, &c);
-    det_sin_cos(w * cfg.dt, &rs, &rc);
-  }
   for (int i = 0; i < n; ++i) {
     const int age = first_age + i;
-    float x[3];
-    sample(s, age, x);
-    const float t = -(static_cast<float>(age) * cfg.dt);
+    float x[3], t;
+    sample(s, age, x, &t);
+    float c = 1.0f, sn = 0.0f;
+    if (terms > 2) det_sin_cos(w * t, &sn, &c);
     const float phi[4] = {1.0f, t, c, sn};
     for (int r = 0; r < terms; ++r) {
       for (int col = 0; col < terms; ++col) A[r][col] = A[r][col] + phi[r] * phi[col];
       for (int a = 0; a < 3; ++a) b[a][r] = b[a][r] + phi[r] * x[a];
     }
     xx = xx + ((x[0] * x[0] + x[1] * x[1]) + x[2] * x[2]);
-    // one sample older: angle w (t - dt) = w t - w dt
-    const float c_next = c * rc + sn * rs;
-    const float s_next = sn * rc - c * rs;
-    c = c_next;
-    sn = s_next;
   }
   if (terms > 2) {
     A[2][2] = A[2][2] + cfg.ridge;
@@ -282,9 +284,8 @@ inline HarmonicFit harmonic_forecast_fit(const HarmonicForecastConfig& cfg,
     if (fit_harmonic(s, cfg, kHarmonicBacktest, 0.0f, &harm_bt) && plausible(harm_bt, cfg)) {
       float err_line = 0.0f, err_harm = 0.0f;
       for (int age = kHarmonicBacktest - 1; age >= 0; --age) {
-        const float t = -(static_cast<float>(age) * cfg.dt);
-        float x[3], pl[3], ph[3];
-        sample(s, age, x);
+        float x[3], pl[3], ph[3], t;
+        sample(s, age, x, &t);
         eval_relative(line_bt, t, pl);
         eval_relative(harm_bt, t, ph);
         for (int a = 0; a < 3; ++a) {

@@ -347,9 +347,8 @@ inline void plan(const SafetyFilterConfig& cfg, SafetyFilterState* st, const Raw
                                                                              : cfg.plan_horizon);
   pc.margin = cfg.plan_margin;
   pc.margin_growth = cfg.plan_margin_growth;
-  Vec3<float>* centres = st->centres;
-  centres[0] = Vec3<float>{raw.obstacle_centre[0], raw.obstacle_centre[1], raw.obstacle_centre[2]};
-  for (int i = 1; i <= pc.horizon; ++i) {
+  Vec3<float>* centres = st->centres;  // from now: the measurement may be older
+  for (int i = 0; i <= pc.horizon; ++i) {
     float c[3];
     harmonic_forecast_at(fit, static_cast<float>(i) * cfg.dt, c);
     centres[i] = Vec3<float>{c[0], c[1], c[2]};
@@ -543,7 +542,9 @@ inline SafetyFilterOutput safety_filter_step(const SafetyFilterConfig& cfg, Safe
     // Step 4 (before step 3, so the estimator refills while recovering).
     float vo[3];
     obs_update_velocity(&st->obs, raw.obstacle_centre, vo);
-    if (cfg.planner != 0) harmonic_forecast_add(&st->forecast, raw.obstacle_centre);
+    if (cfg.planner != 0)  // at its capture time: the measurement is obstacle_age old
+      harmonic_forecast_add(&st->forecast, raw.obstacle_centre, cfg.dt, raw.obstacle_age,
+                            raw.obstacle_new != 0);
     if (st->good_cycles < cfg.recovery_cycles) {  // Step 3.
       ++st->good_cycles;
       out.flags |= kSfRecovering;
