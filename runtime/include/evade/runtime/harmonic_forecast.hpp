@@ -1,6 +1,6 @@
 // Harmonic obstacle forecast (docs/safety_filter.md, "Planning"): the obstacle's future centre
-// from its observed centres only, one sample per control cycle, newest at t = 0. Two models are
-// fitted by least squares:
+// from its observed centres only, each kept at its capture time (its age grows by the cycle
+// period every cycle; times are relative to now, t = 0). Two models are fitted by least squares:
 //   line      x(t) = p + v t over the newest kHarmonicLineWindow samples;
 //   harmonic  x(t) = c + d t + a cos(w t) + b sin(w t) over the newest `window` samples, one rate
 //             w for all three axes: a grid min_rate, min_rate + rate_step, ... max_rate, then
@@ -11,7 +11,7 @@
 // refinement around the back-test's rate, and only if its amplitudes are plausible). The float
 // counterpart of train/controllers/obstacle_forecast.hpp (the oracle's `obstacle=observed`), for
 // the safety filter's planner: heap-free, exception-free, fixed loop bounds, canonical arithmetic
-// (docs/arithmetic.md; cos/sin from det_sin_cos, per sample by rotation). The caller owns
+// (docs/arithmetic.md; cos/sin of every sample's time from det_sin_cos). The caller owns
 // HarmonicForecastState.
 #pragma once
 
@@ -33,7 +33,6 @@ constexpr int kHarmonicMaxRates = 256;  // grid points
 constexpr int kHarmonicMaxRefine = 32;  // golden-section steps
 
 struct HarmonicForecastConfig {
-  float dt = 0.01f;         // [s] sample period (one per control cycle)
   int window = 40;          // samples of the harmonic fit (kHarmonicMinWindow..kHarmonicMaxWindow)
   float min_rate = 1.0f;    // [rad/s] the grid of angular rates
   float max_rate = 27.0f;   // [rad/s] (above the benchmark's 8 pi)

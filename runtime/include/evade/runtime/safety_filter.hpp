@@ -333,7 +333,6 @@ inline float solve_qp(int n, const float a[][ur5e::kNumJoints], const float* b, 
 inline void plan(const SafetyFilterConfig& cfg, SafetyFilterState* st, const RawInputs& raw,
                  const float nominal[ur5e::kNumJoints], SafetyFilterOutput* out) {
   HarmonicForecastConfig fc;
-  fc.dt = cfg.dt;
   fc.window = cfg.forecast_window;
   fc.rate_step = cfg.forecast_rate_step;
   fc.refine = cfg.forecast_refine;
