@@ -214,4 +214,43 @@ TEST(Geometry, PairsThatCannotMeetStayApartAtRandomAngles) {
   EXPECT_GT(closest, 0.01);  // measured 0.0147 m (wrist 1 - wrist 3)
 }
 
+// The crossing planner's culled clearances: min(exact clearance, limit), bit for bit, on random
+// float poses, obstacles and limits (with many pairs and capsules within the limit, and many
+// beyond it).
+TEST(Geometry, ClearancesBelowALimitAreTheExactOnesClampedBitForBit) {
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<float> angle(-3.1f, 3.1f), coord(-1.0f, 1.0f), unit(0.0f, 1.0f);
+  int exact_obstacle = 0, exact_self = 0;
+  for (int n = 0; n < 20000; ++n) {
+    float q[ur5e::kNumJoints];
+    for (float& v : q) v = angle(gen);
+    evade::Frame<float> frame[ur5e::kNumLinks];
+    evade::link_frames(q, frame);
+    evade::Segment<float> seg[ur5e::kNumCapsules];
+    evade::capsule_segments(frame, seg);
+    const evade::CapsuleBounds<float> bounds = evade::capsule_bounds(seg);
+    // Near a random capsule, so that both sides of the limit are common.
+    const evade::Segment<float>& near = seg[static_cast<int>(unit(gen) * 7.99f)];
+    const float u = unit(gen);
+    const evade::Vec3<float> centre =
+        (u * near.a + (1.0f - u) * near.b) +
+        evade::Vec3<float>{0.4f * coord(gen), 0.4f * coord(gen), 0.4f * coord(gen)};
+    const float radius = 0.05f + 0.05f * unit(gen);
+    const float limit = 0.2f * unit(gen) * unit(gen);
+    const float obstacle = evade::obstacle_clearance(seg, centre, radius);
+    const float self = evade::self_clearance(seg);
+    const float obstacle_below =
+        evade::obstacle_clearance_below(seg, bounds, centre, radius, limit);
+    const float self_below = evade::self_clearance_below(seg, bounds, limit);
+    ASSERT_EQ(obstacle_below, obstacle < limit ? obstacle : limit) << n;
+    ASSERT_EQ(self_below, self < limit ? self : limit) << n;
+    exact_obstacle += obstacle < limit;
+    exact_self += self < limit;
+  }
+  EXPECT_GT(exact_obstacle, 2000);
+  EXPECT_LT(exact_obstacle, 18000);
+  EXPECT_GT(exact_self, 2000);
+  EXPECT_LT(exact_self, 18000);
+}
+
 }  // namespace

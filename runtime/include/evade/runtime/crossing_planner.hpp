@@ -138,9 +138,11 @@ inline void retreat_command(const Frame<float> frame[ur5e::kNumLinks],
 // Simulates `plan` over `horizon` cycles and returns its score. Writes all `horizon` of its
 // commands (the shifted plan of the next cycle reads them), also those after the step that
 // decided the score (a contact, leaving the box, success): from there on without simulating
-// (a retreat keeps its last direction).
+// (a retreat keeps its last direction). `beat` is the best score so far: a margin violation
+// decides as soon as the plan cannot beat it any more (a violated plan scores at most
+// -kViolationScale times its worst violation, and the violation only grows).
 inline float rollout(const CrossingPlannerConfig& cfg, const CrossingPlannerState& st,
-                     const CrossingPlannerInputs& in, int horizon, const Plan& plan,
+                     const CrossingPlannerInputs& in, int horizon, const Plan& plan, float beat,
                      float cmds[kPlannerMaxHorizon][ur5e::kNumJoints]) {
   constexpr int kJ = ur5e::kNumJoints;
   const float sub_dt = cfg.dt / static_cast<float>(cfg.substeps);
@@ -193,8 +195,14 @@ inline float rollout(const CrossingPlannerConfig& cfg, const CrossingPlannerStat
     }
     forward_kinematics(q, &fk);
     capsule_segments(fk.frame, seg);
-    const float clear = obstacle_clearance(seg, in.centres[t + 1], in.obstacle_radius);
-    const float self_c = self_clearance(seg), floor_c = floor_clearance(seg);
+    // The clearances matter only below the margins and the clearance bonus's cap: capsules
+    // and pairs farther apart are skipped (the score is the same bit for bit).
+    const float margin = cfg.margin + cfg.margin_growth * (static_cast<float>(t + 1) * cfg.dt);
+    const CapsuleBounds<float> bounds = capsule_bounds(seg);
+    const float clear = obstacle_clearance_below(seg, bounds, in.centres[t + 1], in.obstacle_radius,
+                                                 margin > kClearanceCap ? margin : kClearanceCap);
+    const float self_c = self_clearance_below(seg, bounds, cfg.self_margin);
+    const float floor_c = floor_clearance(seg);
     const float self = self_c < floor_c ? self_c : floor_c;
     if (!(clear > 0.0f) || !(self > 0.0f)) {
       score = kContactTier + 1e3f * static_cast<float>(t + 1);
@@ -202,7 +210,6 @@ inline float rollout(const CrossingPlannerConfig& cfg, const CrossingPlannerStat
       continue;
     }
     if (clear < min_clear) min_clear = clear;
-    const float margin = cfg.margin + cfg.margin_growth * (static_cast<float>(t + 1) * cfg.dt);
     const float v_obs = (margin - clear) / margin;
     if (v_obs > violation) violation = v_obs;
     const float v_self = (cfg.self_margin - self) / cfg.self_margin;
@@ -227,7 +234,7 @@ inline float rollout(const CrossingPlannerConfig& cfg, const CrossingPlannerStat
     const float d = std::sqrt(norm_squared(fk.frame[kJ].p - target));
     const bool success = d <= static_cast<float>(spec::kSuccessDistance) - kSuccessSlack;
     const float bonus = kClearanceWeight * (min_clear < kClearanceCap ? min_clear : kClearanceCap);
-    if (violation > 0.0f && (success || t == horizon - 1)) {
+    if (violation > 0.0f && (success || t == horizon - 1 || -kViolationScale * violation <= beat)) {
       score = -kViolationScale * violation;
       decided = true;
     } else if (success) {
@@ -261,12 +268,13 @@ inline CrossingPlannerOutput crossing_planner_step(const CrossingPlannerConfig& 
   out.plans = 1;
   int best_buf = 0;  // st->work[best_buf]: the best plan's commands; the other: the candidate's
   Plan plan{kHold, 0, {0, 0, 0, 0, 0, 0}};
-  float best = rollout(cfg, *st, in, horizon, plan, st->work[best_buf]);
+  float best =
+      rollout(cfg, *st, in, horizon, plan, -3.0e38f, st->work[best_buf]);  // nothing to beat
   bool backup = false;
   if (!(best > 0.0f)) {
     auto consider = [&](const Plan& p) {
       ++out.plans;
-      const float score = rollout(cfg, *st, in, horizon, p, st->work[1 - best_buf]);
+      const float score = rollout(cfg, *st, in, horizon, p, best, st->work[1 - best_buf]);
       if (score > best) {
         best = score;
         backup = true;

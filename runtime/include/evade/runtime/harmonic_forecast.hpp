@@ -44,11 +44,12 @@ struct HarmonicForecastConfig {
   float max_amplitude = 1.0f;  // [m] a harmonic fit with a larger amplitude is implausible
 };
 
-// Caller-owned; harmonic_forecast_reset() before the first sample.
+// Caller-owned; harmonic_forecast_reset() before the first sample. Samples are kept newest first
+// (index 0), so a fit reads them in order without index arithmetic.
 struct HarmonicForecastState {
-  float centre[kHarmonicHistory][3];  // ring buffer of observed centres
+  float centre[kHarmonicHistory][3];  // observed centres
+  float offset[kHarmonicHistory][3];  // centre less the newest centre (what the fits read)
   float age[kHarmonicHistory];        // [s] each sample's capture time before now
-  int newest;                         // index of the newest sample
   int count;                          // samples held (0..kHarmonicHistory)
 };
 
@@ -61,10 +62,13 @@ struct HarmonicFit {
 };
 
 inline void harmonic_forecast_reset(HarmonicForecastState* s) {
-  for (int i = 0; i < kHarmonicHistory; ++i)
-    for (int a = 0; a < 3; ++a) s->centre[i][a] = 0.0f;
-  for (int i = 0; i < kHarmonicHistory; ++i) s->age[i] = 0.0f;
-  s->newest = 0;
+  for (int i = 0; i < kHarmonicHistory; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      s->centre[i][a] = 0.0f;
+      s->offset[i][a] = 0.0f;
+    }
+    s->age[i] = 0.0f;
+  }
   s->count = 0;
 }
 
@@ -78,48 +82,105 @@ inline void harmonic_forecast_add(HarmonicForecastState* s, const float centre[3
   if (!is_new) return;
   if (!(is_finite(centre[0]) && is_finite(centre[1]) && is_finite(centre[2]))) return;
   if (!(age >= 0.0f && age < 1.0f)) return;
-  if (s->count > 0 && !(age < s->age[s->newest])) return;
-  s->newest = (s->newest + 1) % kHarmonicHistory;
-  for (int a = 0; a < 3; ++a) s->centre[s->newest][a] = centre[a];
-  s->age[s->newest] = age;
-  if (s->count < kHarmonicHistory) ++s->count;
+  if (s->count > 0 && !(age < s->age[0])) return;
+  const int kept = s->count < kHarmonicHistory ? s->count : kHarmonicHistory - 1;
+  for (int i = kept; i > 0; --i) {
+    for (int a = 0; a < 3; ++a) s->centre[i][a] = s->centre[i - 1][a];
+    s->age[i] = s->age[i - 1];
+  }
+  for (int a = 0; a < 3; ++a) s->centre[0][a] = centre[a];
+  s->age[0] = age;
+  s->count = kept + 1;
+  // Relative to the newest sample (translation invariance: the constant term absorbs it, and
+  // the normal equations stay small in float).
+  for (int i = 0; i < s->count; ++i)
+    for (int a = 0; a < 3; ++a) s->offset[i][a] = s->centre[i][a] - s->centre[0][a];
 }
 
 namespace harmonic_forecast_detail {
 
-// The sample `age` cycles before the newest, relative to the newest (translation invariance:
-// the constant term absorbs it, and the normal equations stay small in float).
-// Its time relative to now (-its age) in *t.
-inline void sample(const HarmonicForecastState& s, int age, float x[3], float* t = nullptr) {
-  const int idx = (s.newest - age + kHarmonicHistory) % kHarmonicHistory;
-  for (int a = 0; a < 3; ++a) x[a] = s.centre[idx][a] - s.centre[s.newest][a];
-  if (t) *t = -s.age[idx];
+// Sample i (0: the newest) relative to the newest; its time relative to now (-its age) in *t.
+inline void sample(const HarmonicForecastState& s, int i, float x[3], float* t = nullptr) {
+  for (int a = 0; a < 3; ++a) x[a] = s.offset[i][a];
+  if (t) *t = -s.age[i];
 }
 
-// Least squares over ages first_age .. first_age + n - 1 (t = -age dt) on the first `terms` of
-// {1, t, cos wt, sin wt} (2: the line; 4: the harmonic, amplitudes with the ridge). Writes the
-// coefficients (relative to the newest sample) and the residual; false if singular.
-inline bool fit_at(const HarmonicForecastState& s, const HarmonicForecastConfig& cfg, int first_age,
-                   int n, int terms, float w, float coef[3][4], float* residual) {
-  float A[4][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
-  float b[3][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
-  float xx = 0.0f;
-  for (int i = 0; i < n; ++i) {
-    const int age = first_age + i;
-    float x[3], t;
-    sample(s, age, x, &t);
-    float c = 1.0f, sn = 0.0f;
-    if (terms > 2) det_sin_cos(w * t, &sn, &c);
-    const float phi[4] = {1.0f, t, c, sn};
-    for (int r = 0; r < terms; ++r) {
-      for (int col = 0; col < terms; ++col) A[r][col] = A[r][col] + phi[r] * phi[col];
-      for (int a = 0; a < 3; ++a) b[a][r] = b[a][r] + phi[r] * x[a];
+// The sums of the normal equations over samples first .. first + n - 1 on the basis
+// {1, t, cos wt, sin wt}: the line's part, which no rate changes, ...
+struct LineSums {
+  float one, t, tt;  // sum of 1, t, t^2
+  float x[3], tx[3];
+  float xx;  // sum of |x|^2
+};
+
+// ... and the part of one rate w (cos wt = c, sin wt = s).
+struct RateSums {
+  float c, s, tc, ts, cc, cs, ss;
+  float xc[3], xs[3];
+};
+
+inline LineSums line_sums(const HarmonicForecastState& s, int first, int n) {
+  LineSums m{0, 0, 0, {0, 0, 0}, {0, 0, 0}, 0};
+  for (int i = first; i < first + n; ++i) {
+    const float t = -s.age[i];
+    const float* x = s.offset[i];
+    m.one = m.one + 1.0f;
+    m.t = m.t + t;
+    m.tt = m.tt + t * t;
+    for (int a = 0; a < 3; ++a) {
+      m.x[a] = m.x[a] + x[a];
+      m.tx[a] = m.tx[a] + t * x[a];
     }
-    xx = xx + ((x[0] * x[0] + x[1] * x[1]) + x[2] * x[2]);
+    m.xx = m.xx + ((x[0] * x[0] + x[1] * x[1]) + x[2] * x[2]);
   }
-  if (terms > 2) {
-    A[2][2] = A[2][2] + cfg.ridge;
-    A[3][3] = A[3][3] + cfg.ridge;
+  return m;
+}
+
+// The rate's sums from each sample's cos and sin (c[k], sn[k] for sample first + k).
+inline RateSums rate_sums(const HarmonicForecastState& s, int first, int n, const float* c,
+                          const float* sn) {
+  RateSums m{0, 0, 0, 0, 0, 0, 0, {0, 0, 0}, {0, 0, 0}};
+  for (int k = 0; k < n; ++k) {
+    const float t = -s.age[first + k];
+    const float* x = s.offset[first + k];
+    m.c = m.c + c[k];
+    m.s = m.s + sn[k];
+    m.tc = m.tc + t * c[k];
+    m.ts = m.ts + t * sn[k];
+    m.cc = m.cc + c[k] * c[k];
+    m.cs = m.cs + c[k] * sn[k];
+    m.ss = m.ss + sn[k] * sn[k];
+    for (int a = 0; a < 3; ++a) {
+      m.xc[a] = m.xc[a] + c[k] * x[a];
+      m.xs[a] = m.xs[a] + sn[k] * x[a];
+    }
+  }
+  return m;
+}
+
+// Solves the normal equations on the first `terms` of the basis (2: the line, from `line`
+// alone; 4: the harmonic, amplitudes with the ridge): the coefficients (relative to the newest
+// sample) and the residual |X|^2 - x . b; false if singular.
+inline bool solve(const LineSums& line, const RateSums* rate, float ridge, int terms,
+                  float coef[3][4], float* residual) {
+  float A[4][4] = {{line.one, line.t, 0, 0}, {line.t, line.tt, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
+  float b[3][4];
+  for (int a = 0; a < 3; ++a) {
+    b[a][0] = line.x[a];
+    b[a][1] = line.tx[a];
+    b[a][2] = rate ? rate->xc[a] : 0.0f;
+    b[a][3] = rate ? rate->xs[a] : 0.0f;
+  }
+  if (terms > 2 && rate) {
+    A[0][2] = A[2][0] = rate->c;
+    A[0][3] = A[3][0] = rate->s;
+    A[1][2] = A[2][1] = rate->tc;
+    A[1][3] = A[3][1] = rate->ts;
+    A[2][2] = rate->cc + ridge;
+    A[2][3] = A[3][2] = rate->cs;
+    A[3][3] = rate->ss + ridge;
+  } else {
+    terms = 2;
   }
   // Cholesky of the terms x terms block, then three solves.
   float L[4][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
@@ -135,7 +196,7 @@ inline bool fit_at(const HarmonicForecastState& s, const HarmonicForecastConfig&
       }
     }
   }
-  float res = xx;
+  float res = line.xx;
   for (int a = 0; a < 3; ++a) {
     float y[4] = {0, 0, 0, 0};
     for (int i = 0; i < terms; ++i) {
@@ -149,28 +210,37 @@ inline bool fit_at(const HarmonicForecastState& s, const HarmonicForecastConfig&
       for (int k = i + 1; k < terms; ++k) acc = acc - L[k][i] * coef[a][k];
       coef[a][i] = acc / L[i][i];
     }
-    for (int r = 0; r < terms; ++r) res = res - coef[a][r] * b[a][r];  // |X|^2 - x . b
+    for (int r = 0; r < terms; ++r) res = res - coef[a][r] * b[a][r];
   }
   *residual = res;
   return is_finite(res);
 }
 
-// The line over the newest kHarmonicLineWindow samples from first_age on (fewer if fewer are
+// The harmonic at rate w over samples first .. first + n - 1 (n <= kHarmonicMaxWindow).
+inline bool fit_rate_at(const HarmonicForecastState& s, const HarmonicForecastConfig& cfg,
+                        const LineSums& line, int first, int n, float w, float coef[3][4],
+                        float* residual) {
+  float c[kHarmonicMaxWindow], sn[kHarmonicMaxWindow];
+  for (int k = 0; k < n; ++k) det_sin_cos(w * -s.age[first + k], &sn[k], &c[k]);
+  const RateSums rate = rate_sums(s, first, n, c, sn);
+  return solve(line, &rate, cfg.ridge, 4, coef, residual);
+}
+
+// The line over the newest kHarmonicLineWindow samples from `first` on (fewer if fewer are
 // held): model 1, or model 1 holding the sample if only one.
-inline void fit_line(const HarmonicForecastState& s, const HarmonicForecastConfig& cfg,
-                     int first_age, HarmonicFit* f) {
-  int n = s.count - first_age;
+inline void fit_line(const HarmonicForecastState& s, int first, HarmonicFit* f) {
+  int n = s.count - first;
   if (n > kHarmonicLineWindow) n = kHarmonicLineWindow;
   f->model = 1;
   f->w = 0.0f;
   for (int a = 0; a < 3; ++a)
     for (int r = 0; r < 4; ++r) f->coef[a][r] = 0.0f;
   float x[3];
-  sample(s, first_age, x);
+  sample(s, first, x);
   for (int a = 0; a < 3; ++a) f->coef[a][0] = x[a];  // hold
   float res;
   float coef[3][4];
-  if (n >= 2 && fit_at(s, cfg, first_age, n, 2, 0.0f, coef, &res))
+  if (n >= 2 && solve(line_sums(s, first, n), nullptr, 0.0f, 2, coef, &res))
     for (int a = 0; a < 3; ++a)
       for (int r = 0; r < 4; ++r) f->coef[a][r] = coef[a][r];
 }
@@ -182,24 +252,25 @@ inline bool plausible(const HarmonicFit& f, const HarmonicForecastConfig& cfg) {
   return true;
 }
 
-// The harmonic over up to cfg.window samples from first_age on; false if too few or singular.
+// The harmonic over up to cfg.window samples from `first` on; false if too few or singular.
 // seed_rate > 0: only the refinement, around it (the rate the back-test found); otherwise the
 // grid first.
 inline bool fit_harmonic(const HarmonicForecastState& s, const HarmonicForecastConfig& cfg,
-                         int first_age, float seed_rate, HarmonicFit* best) {
+                         int first, float seed_rate, HarmonicFit* best) {
   const int window = cfg.window < kHarmonicMinWindow
                          ? kHarmonicMinWindow
                          : (cfg.window > kHarmonicMaxWindow ? kHarmonicMaxWindow : cfg.window);
-  int n = s.count - first_age;
+  int n = s.count - first;
   if (n > window) n = window;
   if (n < kHarmonicMinWindow) return false;
+  const LineSums line = line_sums(s, first, n);
   bool have = false;
   float best_res = 0.0f;
   // Fits at rate w, keeps the best; returns the residual (3e38 if singular).
   auto fit_rate = [&](float w) {
     float coef[3][4];
     float res;
-    if (!fit_at(s, cfg, first_age, n, 4, w, coef, &res)) return 3.0e38f;
+    if (!fit_rate_at(s, cfg, line, first, n, w, coef, &res)) return 3.0e38f;
     if (!have || res < best_res) {
       have = true;
       best_res = res;
@@ -212,16 +283,37 @@ inline bool fit_harmonic(const HarmonicForecastState& s, const HarmonicForecastC
   const float step = cfg.rate_step > 1e-3f ? cfg.rate_step : 1e-3f;
   float centre = seed_rate;
   if (!(seed_rate > 0.0f)) {
+    // The grid only brackets the rate (the fits that are kept are the direct ones below), so
+    // each sample's cos and sin step from one rate to the next by the angle-addition rotation
+    // (two det_sin_cos per sample instead of one per sample and rate; ~1e-6 off after 100 steps).
+    float c[kHarmonicMaxWindow], sn[kHarmonicMaxWindow], cd[kHarmonicMaxWindow],
+        sd[kHarmonicMaxWindow];
+    for (int k = 0; k < n; ++k) {
+      const float t = -s.age[first + k];
+      det_sin_cos(cfg.min_rate * t, &sn[k], &c[k]);
+      det_sin_cos(step * t, &sd[k], &cd[k]);
+    }
+    bool found = false;
+    float grid_res = 0.0f;
     for (int i = 0; i < kHarmonicMaxRates; ++i) {
       const float w = cfg.min_rate + static_cast<float>(i) * step;
       if (w > cfg.max_rate) break;
-      fit_rate(w);
+      const RateSums rate = rate_sums(s, first, n, c, sn);
+      float coef[3][4], res;
+      if (solve(line, &rate, cfg.ridge, 4, coef, &res) && (!found || res < grid_res)) {
+        found = true;
+        grid_res = res;
+        centre = w;
+      }
+      for (int k = 0; k < n; ++k) {
+        const float c_next = c[k] * cd[k] - sn[k] * sd[k];
+        sn[k] = sn[k] * cd[k] + c[k] * sd[k];
+        c[k] = c_next;
+      }
     }
-    if (!have) return false;
-    centre = best->w;
-  } else {
-    fit_rate(seed_rate);
+    if (!found) return false;
   }
+  fit_rate(centre);
   // Golden section within one grid step of the centre (one fit per step): the rate is
   // continuous, and a grid alone leaves a phase error that grows along the forecast.
   const int refine =
@@ -275,11 +367,11 @@ inline HarmonicFit harmonic_forecast_fit(const HarmonicForecastConfig& cfg,
   for (int a = 0; a < 3; ++a)
     for (int r = 0; r < 4; ++r) out.coef[a][r] = 0.0f;
   if (s.count <= 0) return out;
-  fit_line(s, cfg, 0, &out);
+  fit_line(s, 0, &out);
   if (s.count >= kHarmonicMinWindow + kHarmonicBacktest) {
     // Back-test: fitted without the newest kHarmonicBacktest samples, which forecast them better?
     HarmonicFit line_bt, harm_bt;
-    fit_line(s, cfg, kHarmonicBacktest, &line_bt);
+    fit_line(s, kHarmonicBacktest, &line_bt);
     if (fit_harmonic(s, cfg, kHarmonicBacktest, 0.0f, &harm_bt) && plausible(harm_bt, cfg)) {
       float err_line = 0.0f, err_harm = 0.0f;
       for (int age = kHarmonicBacktest - 1; age >= 0; --age) {
@@ -299,8 +391,7 @@ inline HarmonicFit harmonic_forecast_fit(const HarmonicForecastConfig& cfg,
         out = harm;
     }
   }
-  const int idx = s.newest;
-  for (int a = 0; a < 3; ++a) out.coef[a][0] = out.coef[a][0] + s.centre[idx][a];
+  for (int a = 0; a < 3; ++a) out.coef[a][0] = out.coef[a][0] + s.centre[0][a];
   return out;
 }
 
