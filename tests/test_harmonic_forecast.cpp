@@ -31,7 +31,7 @@ double distance3(const float a[3], const double b[3]) {
 
 void feed(HarmonicForecastState* st, const double x[3]) {
   const float f[3] = {static_cast<float>(x[0]), static_cast<float>(x[1]), static_cast<float>(x[2])};
-  harmonic_forecast_add(st, f, 0.01f);
+  harmonic_forecast_add(HarmonicForecastConfig{}, st, f, 0.01f);
 }
 
 // Fast circles: the rate and the arc to a few millimetres (the amplitude ridge biases the rate a
@@ -39,7 +39,6 @@ void feed(HarmonicForecastState* st, const double x[3]) {
 // arc in the 0.4 s window) leaves the rate poorly determined, and the ridge trades it for the line
 // terms: only the near forecast is exact.
 TEST(HarmonicForecast, AnExactCircleIsForecastAlongItsArc) {
-  HarmonicForecastConfig cfg;
   for (double w : {3.5, 12.0, 25.0}) {
     HarmonicForecastState st;
     harmonic_forecast_reset(&st);
@@ -48,7 +47,7 @@ TEST(HarmonicForecast, AnExactCircleIsForecastAlongItsArc) {
       circle(w, k * 0.01, x);
       feed(&st, x);
     }
-    const HarmonicFit fit = harmonic_forecast_fit(cfg, st);
+    const HarmonicFit& fit = st.chosen;
     EXPECT_EQ(fit.model, 2) << w;
     if (w > 10.0) {
       EXPECT_NEAR(fit.w, w, 0.05) << w;
@@ -56,7 +55,7 @@ TEST(HarmonicForecast, AnExactCircleIsForecastAlongItsArc) {
     for (double tau : {0.05, 0.15, 0.25}) {
       if (w < 10.0 && tau > 0.05) continue;
       float got[3];
-      harmonic_forecast_at(fit, static_cast<float>(tau), got);
+      harmonic_forecast_at(st, static_cast<float>(tau), got);
       double want[3];
       circle(w, 0.59 + tau, want);
       EXPECT_LT(distance3(got, want), 5e-3) << "w " << w << " tau " << tau;
@@ -65,7 +64,6 @@ TEST(HarmonicForecast, AnExactCircleIsForecastAlongItsArc) {
 }
 
 TEST(HarmonicForecast, AStraightLineIsForecastAsALine) {
-  HarmonicForecastConfig cfg;
   HarmonicForecastState st;
   harmonic_forecast_reset(&st);
   const double v[3] = {1.2, -0.4, 0.3};
@@ -73,31 +71,30 @@ TEST(HarmonicForecast, AStraightLineIsForecastAsALine) {
     const double x[3] = {0.1 + v[0] * k * 0.01, -0.3 + v[1] * k * 0.01, 0.2 + v[2] * k * 0.01};
     feed(&st, x);
   }
-  const HarmonicFit fit = harmonic_forecast_fit(cfg, st);
+  const HarmonicFit& fit = st.chosen;
   ASSERT_GE(fit.model, 1);
   float got[3];
-  harmonic_forecast_at(fit, 0.2f, got);
+  harmonic_forecast_at(st, 0.2f, got);
   const double want[3] = {0.1 + v[0] * 0.69, -0.3 + v[1] * 0.69, 0.2 + v[2] * 0.69};
   EXPECT_LT(distance3(got, want), 1e-3);
 }
 
 TEST(HarmonicForecast, FewSamplesGiveTheLineOrTheSampleHeld) {
-  HarmonicForecastConfig cfg;
   HarmonicForecastState st;
   harmonic_forecast_reset(&st);
-  EXPECT_EQ(harmonic_forecast_fit(cfg, st).model, 0);
+  EXPECT_EQ(st.chosen.model, 0);
   const double x0[3] = {0.3, 0.2, 0.1};
   feed(&st, x0);
-  HarmonicFit fit = harmonic_forecast_fit(cfg, st);
+  const HarmonicFit& fit = st.chosen;
   EXPECT_EQ(fit.model, 1);
   float got[3];
-  harmonic_forecast_at(fit, 0.1f, got);
+  harmonic_forecast_at(st, 0.1f, got);
   EXPECT_LT(distance3(got, x0), 1e-7);  // one sample: held
   for (int k = 1; k < kHarmonicMinWindow + kHarmonicBacktest - 1; ++k) {
     double x[3];
     circle(10.0, k * 0.01, x);
     feed(&st, x);
-    EXPECT_EQ(harmonic_forecast_fit(cfg, st).model, 1) << k;  // too few for the harmonic
+    EXPECT_EQ(st.chosen.model, 1) << k;  // too few for the harmonic
   }
 }
 
@@ -105,17 +102,17 @@ TEST(HarmonicForecast, NonFiniteSamplesAreSkipped) {
   HarmonicForecastState st;
   harmonic_forecast_reset(&st);
   const float bad[3] = {0.1f, NAN, 0.2f};
-  harmonic_forecast_add(&st, bad, 0.01f);
+  harmonic_forecast_add(HarmonicForecastConfig{}, &st, bad, 0.01f);
   EXPECT_EQ(st.count, 0);
   const float inf[3] = {INFINITY, 0.0f, 0.0f};
-  harmonic_forecast_add(&st, inf, 0.01f);
+  harmonic_forecast_add(HarmonicForecastConfig{}, &st, inf, 0.01f);
   EXPECT_EQ(st.count, 0);
 }
 
 // Noisy circles (5 mm per axis, the benchmark's observation noise): the float forecast is as good
-// as the double one it ports (which refits the whole grid after the back-test where this one
-// refines around the back-test's rate, so single forecasts can differ by centimetres where the
-// residual has two minima): mean errors against the truth at 100 ms within 3 mm of each other,
+// as the double one it ports (whose back-test refits without the newest samples where this one
+// reads the fits made then, on a finer grid, so single forecasts can differ by centimetres where
+// the residual has two minima): mean errors against the truth at 100 ms within 3 mm of each other,
 // and a few cm (the method's own error; its worst, ~11 cm at 9 rad/s, is where the back-test
 // picks the line).
 TEST(HarmonicForecast, MatchesTheOraclesDoubleForecastOnNoisyCircles) {
@@ -135,10 +132,10 @@ TEST(HarmonicForecast, MatchesTheOraclesDoubleForecastOnNoisyCircles) {
       feed(&st, x);
       reference.add(x);
       if (k < 45) continue;
-      const HarmonicFit fit = harmonic_forecast_fit(cfg, st);
+      const HarmonicFit& fit = st.chosen;
       harmonic += fit.model == 2;
       float got[3];
-      harmonic_forecast_at(fit, 0.1f, got);
+      harmonic_forecast_at(st, 0.1f, got);
       double ref[3], truth[3];
       reference.predict(0.1, ref);
       circle(w, k * 0.01 + 0.1, truth);
@@ -159,8 +156,44 @@ TEST(HarmonicForecast, MatchesTheOraclesDoubleForecastOnNoisyCircles) {
   EXPECT_LT(sum_truth / (4 * 35), 0.03);
 }
 
+// Camera-like sampling: a measurement every third cycle, 40 ms old when it arrives. The models
+// are fitted at arrivals only and forecast from now between them (the fit ages by the cycle
+// period): the same circle at 30 Hz within a few millimetres on every cycle, and the fit is
+// unchanged (bit for bit, but its age) by a cycle without a measurement.
+TEST(HarmonicForecast, BetweenArrivalsTheFitIsKeptAndForecastFromNow) {
+  const double w = 12.0, latency = 0.04;
+  HarmonicForecastState st;
+  harmonic_forecast_reset(&st);
+  double worst = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const bool arrives = k % 3 == 0;
+    double x[3];
+    circle(w, k * 0.01 - latency, x);  // captured `latency` before now
+    const float f[3] = {static_cast<float>(x[0]), static_cast<float>(x[1]),
+                        static_cast<float>(x[2])};
+    const HarmonicFit before = st.chosen;
+    harmonic_forecast_add(HarmonicForecastConfig{}, &st, f, 0.01f, static_cast<float>(latency),
+                          arrives);
+    if (!arrives) {
+      HarmonicFit aged = before;
+      aged.age = st.chosen.age;
+      EXPECT_EQ(std::memcmp(&aged, &st.chosen, sizeof(HarmonicFit)), 0) << k;
+      EXPECT_FLOAT_EQ(st.chosen.age, before.age + 0.01f) << k;
+    }
+    if (k < 150) continue;
+    ASSERT_EQ(st.chosen.model, 2) << k;
+    for (double tau : {0.0, 0.1}) {
+      float got[3];
+      harmonic_forecast_at(st, static_cast<float>(tau), got);
+      double want[3];
+      circle(w, k * 0.01 + tau, want);
+      worst = std::fmax(worst, distance3(got, want));
+    }
+  }
+  EXPECT_LT(worst, 5e-3);
+}
+
 TEST(HarmonicForecast, SameSamplesGiveTheSameBits) {
-  HarmonicForecastConfig cfg;
   HarmonicFit fits[2];
   for (HarmonicFit& f : fits) {
     HarmonicForecastState st;
@@ -173,7 +206,7 @@ TEST(HarmonicForecast, SameSamplesGiveTheSameBits) {
       for (double& c : x) c += noise(rng);
       feed(&st, x);
     }
-    f = harmonic_forecast_fit(cfg, st);
+    f = st.chosen;
   }
   EXPECT_EQ(std::memcmp(&fits[0], &fits[1], sizeof(HarmonicFit)), 0);
 }

@@ -6,13 +6,14 @@
 //             w for all three axes: a grid min_rate, min_rate + rate_step, ... max_rate, then
 //             `refine` golden-section fits within one grid step of the grid's best (by residual):
 //             circles, ellipses and helices, and straight segments (a, b small).
-// A back-test picks the model: both are fitted without the newest kHarmonicBacktest samples and
-// the one that forecast those samples better is refitted on all of them (the harmonic by the
-// refinement around the back-test's rate, and only if its amplitudes are plausible). The float
+// Both are fitted when a measurement arrives. A back-test picks the model: of the two fits made
+// kHarmonicBacktest arrivals before (without the newest samples), the one that forecast the
+// newest samples better names the model of this arrival's fits (the harmonic only if its
+// amplitudes are plausible); until then, the line. Between arrivals the fit is kept. The float
 // counterpart of train/controllers/obstacle_forecast.hpp (the oracle's `obstacle=observed`), for
 // the safety filter's planner: heap-free, exception-free, fixed loop bounds, canonical arithmetic
-// (docs/arithmetic.md; cos/sin of every sample's time from det_sin_cos). The caller owns
-// HarmonicForecastState.
+// (docs/arithmetic.md; cos/sin from det_sin_cos, stepped along the grid by rotation). The caller
+// owns HarmonicForecastState.
 #pragma once
 
 #include <cmath>  // std::sqrt only (correctly rounded by IEEE: bit-exact everywhere)
@@ -44,21 +45,29 @@ struct HarmonicForecastConfig {
   float max_amplitude = 1.0f;  // [m] a harmonic fit with a larger amplitude is implausible
 };
 
-// Caller-owned; harmonic_forecast_reset() before the first sample. Samples are kept newest first
-// (index 0), so a fit reads them in order without index arithmetic.
-struct HarmonicForecastState {
-  float centre[kHarmonicHistory][3];  // observed centres
-  float offset[kHarmonicHistory][3];  // centre less the newest centre (what the fits read)
-  float age[kHarmonicHistory];        // [s] each sample's capture time before now
-  int count;                          // samples held (0..kHarmonicHistory)
-};
-
-// The chosen model, times relative to the newest sample. model 0: no samples (origin);
-// 1: line (coef[a][0] + coef[a][1] t); 2: harmonic (+ coef[a][2] cos wt + coef[a][3] sin wt).
+// A fitted model. model 0: none (the origin); 1: line (coef[a][0] + coef[a][1] t);
+// 2: harmonic (+ coef[a][2] cos wt + coef[a][3] sin wt). t = 0 is the cycle it was fitted in,
+// `age` seconds ago; coefficients relative to the newest sample of that cycle inside the fit
+// functions, absolute once stored in the state.
 struct HarmonicFit {
   int model;
   float w;
   float coef[3][4];
+  float age;  // [s]
+};
+
+// Caller-owned; harmonic_forecast_reset() before the first sample. Samples are kept newest first
+// (index 0), so a fit reads them in order without index arithmetic. The models are fitted when
+// a measurement arrives and kept for kHarmonicBacktest more arrivals: the back-test of an arrival
+// reads the fits made kHarmonicBacktest arrivals before, on the samples before the newest ones.
+struct HarmonicForecastState {
+  float centre[kHarmonicHistory][3];        // observed centres
+  float offset[kHarmonicHistory][3];        // centre less the newest centre (what the fits read)
+  float age[kHarmonicHistory];              // [s] each sample's capture time before now
+  int count;                                // samples held (0..kHarmonicHistory)
+  HarmonicFit line[kHarmonicBacktest + 1];  // at the newest arrivals, newest first
+  HarmonicFit harmonic[kHarmonicBacktest + 1];  // model 0 where none was plausible
+  HarmonicFit chosen;                           // the forecast: line[0] or harmonic[0]
 };
 
 inline void harmonic_forecast_reset(HarmonicForecastState* s) {
@@ -70,31 +79,12 @@ inline void harmonic_forecast_reset(HarmonicForecastState* s) {
     s->age[i] = 0.0f;
   }
   s->count = 0;
-}
-
-// One cycle: every sample ages by dt; a new measurement (is_new), captured `age` seconds ago, is
-// appended (a non-finite one, or one older than the newest held, is skipped: the caller decides
-// whether a gap means reset). Uniform, fresh sampling (the `ideal` perception): age 0, new every
-// cycle.
-inline void harmonic_forecast_add(HarmonicForecastState* s, const float centre[3], float dt,
-                                  float age = 0.0f, bool is_new = true) {
-  for (int i = 0; i < kHarmonicHistory; ++i) s->age[i] = s->age[i] + dt;
-  if (!is_new) return;
-  if (!(is_finite(centre[0]) && is_finite(centre[1]) && is_finite(centre[2]))) return;
-  if (!(age >= 0.0f && age < 1.0f)) return;
-  if (s->count > 0 && !(age < s->age[0])) return;
-  const int kept = s->count < kHarmonicHistory ? s->count : kHarmonicHistory - 1;
-  for (int i = kept; i > 0; --i) {
-    for (int a = 0; a < 3; ++a) s->centre[i][a] = s->centre[i - 1][a];
-    s->age[i] = s->age[i - 1];
+  const HarmonicFit none{0, 0.0f, {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}}, 0.0f};
+  for (int i = 0; i <= kHarmonicBacktest; ++i) {
+    s->line[i] = none;
+    s->harmonic[i] = none;
   }
-  for (int a = 0; a < 3; ++a) s->centre[0][a] = centre[a];
-  s->age[0] = age;
-  s->count = kept + 1;
-  // Relative to the newest sample (translation invariance: the constant term absorbs it, and
-  // the normal equations stay small in float).
-  for (int i = 0; i < s->count; ++i)
-    for (int a = 0; a < 3; ++a) s->offset[i][a] = s->centre[i][a] - s->centre[0][a];
+  s->chosen = none;
 }
 
 namespace harmonic_forecast_detail {
@@ -226,21 +216,21 @@ inline bool fit_rate_at(const HarmonicForecastState& s, const HarmonicForecastCo
   return solve(line, &rate, cfg.ridge, 4, coef, residual);
 }
 
-// The line over the newest kHarmonicLineWindow samples from `first` on (fewer if fewer are
-// held): model 1, or model 1 holding the sample if only one.
-inline void fit_line(const HarmonicForecastState& s, int first, HarmonicFit* f) {
-  int n = s.count - first;
+// The line over the newest kHarmonicLineWindow samples (fewer if fewer are held): model 1, or
+// model 1 holding the sample if only one.
+inline void fit_line(const HarmonicForecastState& s, HarmonicFit* f) {
+  int n = s.count;
   if (n > kHarmonicLineWindow) n = kHarmonicLineWindow;
   f->model = 1;
   f->w = 0.0f;
   for (int a = 0; a < 3; ++a)
     for (int r = 0; r < 4; ++r) f->coef[a][r] = 0.0f;
   float x[3];
-  sample(s, first, x);
+  sample(s, 0, x);
   for (int a = 0; a < 3; ++a) f->coef[a][0] = x[a];  // hold
   float res;
   float coef[3][4];
-  if (n >= 2 && solve(line_sums(s, first, n), nullptr, 0.0f, 2, coef, &res))
+  if (n >= 2 && solve(line_sums(s, 0, n), nullptr, 0.0f, 2, coef, &res))
     for (int a = 0; a < 3; ++a)
       for (int r = 0; r < 4; ++r) f->coef[a][r] = coef[a][r];
 }
@@ -252,15 +242,15 @@ inline bool plausible(const HarmonicFit& f, const HarmonicForecastConfig& cfg) {
   return true;
 }
 
-// The harmonic over up to cfg.window samples from `first` on; false if too few or singular.
-// seed_rate > 0: only the refinement, around it (the rate the back-test found); otherwise the
-// grid first.
+// The harmonic over the newest cfg.window samples (all if fewer); false if fewer than
+// kHarmonicMinWindow or singular.
 inline bool fit_harmonic(const HarmonicForecastState& s, const HarmonicForecastConfig& cfg,
-                         int first, float seed_rate, HarmonicFit* best) {
+                         HarmonicFit* best) {
+  const int first = 0;
   const int window = cfg.window < kHarmonicMinWindow
                          ? kHarmonicMinWindow
                          : (cfg.window > kHarmonicMaxWindow ? kHarmonicMaxWindow : cfg.window);
-  int n = s.count - first;
+  int n = s.count;
   if (n > window) n = window;
   if (n < kHarmonicMinWindow) return false;
   const LineSums line = line_sums(s, first, n);
@@ -281,8 +271,8 @@ inline bool fit_harmonic(const HarmonicForecastState& s, const HarmonicForecastC
     return res;
   };
   const float step = cfg.rate_step > 1e-3f ? cfg.rate_step : 1e-3f;
-  float centre = seed_rate;
-  if (!(seed_rate > 0.0f)) {
+  float centre = cfg.min_rate;
+  {
     // The grid only brackets the rate (the fits that are kept are the direct ones below), so
     // each sample's cos and sin step from one rate to the next by the angle-addition rotation
     // (two det_sin_cos per sample instead of one per sample and rate; ~1e-6 off after 100 steps).
@@ -344,8 +334,8 @@ inline bool fit_harmonic(const HarmonicForecastState& s, const HarmonicForecastC
   return true;
 }
 
-// Model value at time t (relative to the newest sample), relative to the newest sample.
-inline void eval_relative(const HarmonicFit& f, float t, float out[3]) {
+// The model's value at its time t (model 0: the origin).
+inline void eval(const HarmonicFit& f, float t, float out[3]) {
   float sn = 0.0f, c = 1.0f;
   if (f.model == 2) det_sin_cos(f.w * t, &sn, &c);
   for (int a = 0; a < 3; ++a) {
@@ -357,47 +347,76 @@ inline void eval_relative(const HarmonicFit& f, float t, float out[3]) {
 
 }  // namespace harmonic_forecast_detail
 
-// Fits the model to the samples held (see the top of the file). Coefficients are absolute.
-inline HarmonicFit harmonic_forecast_fit(const HarmonicForecastConfig& cfg,
-                                         const HarmonicForecastState& s) {
+// One cycle: every sample and fit ages by dt; a new measurement (is_new), captured `age` seconds
+// ago, is appended (a non-finite one, or one older than the newest held, is skipped: the caller
+// decides whether a gap means reset) and the models are fitted (see the top of the file).
+// Uniform, fresh sampling (the `ideal` perception): age 0, new every cycle.
+inline void harmonic_forecast_add(const HarmonicForecastConfig& cfg, HarmonicForecastState* s,
+                                  const float centre[3], float dt, float age = 0.0f,
+                                  bool is_new = true) {
   using namespace harmonic_forecast_detail;
-  HarmonicFit out;
-  out.model = 0;
-  out.w = 0.0f;
-  for (int a = 0; a < 3; ++a)
-    for (int r = 0; r < 4; ++r) out.coef[a][r] = 0.0f;
-  if (s.count <= 0) return out;
-  fit_line(s, 0, &out);
-  if (s.count >= kHarmonicMinWindow + kHarmonicBacktest) {
-    // Back-test: fitted without the newest kHarmonicBacktest samples, which forecast them better?
-    HarmonicFit line_bt, harm_bt;
-    fit_line(s, kHarmonicBacktest, &line_bt);
-    if (fit_harmonic(s, cfg, kHarmonicBacktest, 0.0f, &harm_bt) && plausible(harm_bt, cfg)) {
-      float err_line = 0.0f, err_harm = 0.0f;
-      for (int age = kHarmonicBacktest - 1; age >= 0; --age) {
-        float x[3], pl[3], ph[3], t;
-        sample(s, age, x, &t);
-        eval_relative(line_bt, t, pl);
-        eval_relative(harm_bt, t, ph);
-        for (int a = 0; a < 3; ++a) {
-          err_line = err_line + (pl[a] - x[a]) * (pl[a] - x[a]);
-          err_harm = err_harm + (ph[a] - x[a]) * (ph[a] - x[a]);
-        }
-      }
-      HarmonicFit harm;
-      // Refitted on all samples around the back-test's rate (the grid again would cost as much
-      // as everything else).
-      if (err_harm < err_line && fit_harmonic(s, cfg, 0, harm_bt.w, &harm) && plausible(harm, cfg))
-        out = harm;
-    }
+  for (int i = 0; i < kHarmonicHistory; ++i) s->age[i] = s->age[i] + dt;
+  for (int i = 0; i <= kHarmonicBacktest; ++i) {
+    s->line[i].age = s->line[i].age + dt;
+    s->harmonic[i].age = s->harmonic[i].age + dt;
   }
-  for (int a = 0; a < 3; ++a) out.coef[a][0] = out.coef[a][0] + s.centre[0][a];
-  return out;
+  s->chosen.age = s->chosen.age + dt;
+  if (!is_new) return;
+  if (!(is_finite(centre[0]) && is_finite(centre[1]) && is_finite(centre[2]))) return;
+  if (!(age >= 0.0f && age < 1.0f)) return;
+  if (s->count > 0 && !(age < s->age[0])) return;
+  const int kept = s->count < kHarmonicHistory ? s->count : kHarmonicHistory - 1;
+  for (int i = kept; i > 0; --i) {
+    for (int a = 0; a < 3; ++a) s->centre[i][a] = s->centre[i - 1][a];
+    s->age[i] = s->age[i - 1];
+  }
+  for (int a = 0; a < 3; ++a) s->centre[0][a] = centre[a];
+  s->age[0] = age;
+  s->count = kept + 1;
+  // Relative to the newest sample (translation invariance: the constant term absorbs it, and
+  // the normal equations stay small in float).
+  for (int i = 0; i < s->count; ++i)
+    for (int a = 0; a < 3; ++a) s->offset[i][a] = s->centre[i][a] - s->centre[0][a];
+
+  // This arrival's fits, absolute; the older ones move down.
+  for (int i = kHarmonicBacktest; i > 0; --i) {
+    s->line[i] = s->line[i - 1];
+    s->harmonic[i] = s->harmonic[i - 1];
+  }
+  fit_line(*s, &s->line[0]);
+  HarmonicFit& harm = s->harmonic[0];
+  if (!(fit_harmonic(*s, cfg, &harm) && plausible(harm, cfg)))
+    harm = HarmonicFit{0, 0.0f, {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}}, 0.0f};
+  HarmonicFit* fitted[2] = {&s->line[0], &harm};
+  for (HarmonicFit* f : fitted) {
+    if (f->model != 0)
+      for (int a = 0; a < 3; ++a) f->coef[a][0] = f->coef[a][0] + s->centre[0][a];
+    f->age = 0.0f;
+  }
+
+  // Back-test: which of the fits made kHarmonicBacktest arrivals ago (without the newest
+  // samples) forecast the newest samples better? A line forecasts until then.
+  s->chosen = s->line[0];
+  const HarmonicFit& line_bt = s->line[kHarmonicBacktest];
+  const HarmonicFit& harm_bt = s->harmonic[kHarmonicBacktest];
+  if (harm.model == 2 && harm_bt.model == 2 && line_bt.model == 1) {
+    float err_line = 0.0f, err_harm = 0.0f;
+    for (int i = kHarmonicBacktest - 1; i >= 0; --i) {
+      float pl[3], ph[3];
+      eval(line_bt, -s->age[i] + line_bt.age, pl);
+      eval(harm_bt, -s->age[i] + harm_bt.age, ph);
+      for (int a = 0; a < 3; ++a) {
+        err_line = err_line + (pl[a] - s->centre[i][a]) * (pl[a] - s->centre[i][a]);
+        err_harm = err_harm + (ph[a] - s->centre[i][a]) * (ph[a] - s->centre[i][a]);
+      }
+    }
+    if (err_harm < err_line) s->chosen = harm;
+  }
 }
 
-// The forecast centre `tau` seconds after the newest sample (model 0: the origin).
-inline void harmonic_forecast_at(const HarmonicFit& f, float tau, float out[3]) {
-  harmonic_forecast_detail::eval_relative(f, tau, out);
+// The forecast centre `tau` seconds from now (no measurement yet: the origin).
+inline void harmonic_forecast_at(const HarmonicForecastState& s, float tau, float out[3]) {
+  harmonic_forecast_detail::eval(s.chosen, tau + s.chosen.age, out);
 }
 
 }  // namespace evade

@@ -329,14 +329,18 @@ inline float solve_qp(int n, const float a[][ur5e::kNumJoints], const float* b, 
   return worst;
 }
 
-// The planning mode's steps 4-7: forecast, then the crossing planner.
-inline void plan(const SafetyFilterConfig& cfg, SafetyFilterState* st, const RawInputs& raw,
-                 const float nominal[ur5e::kNumJoints], SafetyFilterOutput* out) {
+// The planning mode's forecast settings.
+inline HarmonicForecastConfig forecast_config(const SafetyFilterConfig& cfg) {
   HarmonicForecastConfig fc;
   fc.window = cfg.forecast_window;
   fc.rate_step = cfg.forecast_rate_step;
   fc.refine = cfg.forecast_refine;
-  const HarmonicFit fit = harmonic_forecast_fit(fc, st->forecast);
+  return fc;
+}
+
+// The planning mode's steps 4-7: forecast, then the crossing planner.
+inline void plan(const SafetyFilterConfig& cfg, SafetyFilterState* st, const RawInputs& raw,
+                 const float nominal[ur5e::kNumJoints], SafetyFilterOutput* out) {
   CrossingPlannerConfig pc;
   pc.dt = cfg.dt;
   pc.max_speed = cfg.max_speed;
@@ -349,7 +353,7 @@ inline void plan(const SafetyFilterConfig& cfg, SafetyFilterState* st, const Raw
   Vec3<float>* centres = st->centres;  // from now: the measurement may be older
   for (int i = 0; i <= pc.horizon; ++i) {
     float c[3];
-    harmonic_forecast_at(fit, static_cast<float>(i) * cfg.dt, c);
+    harmonic_forecast_at(st->forecast, static_cast<float>(i) * cfg.dt, c);
     centres[i] = Vec3<float>{c[0], c[1], c[2]};
   }
   const CrossingPlannerInputs in{raw.q,      st->velocity,        nominal,
@@ -542,8 +546,8 @@ inline SafetyFilterOutput safety_filter_step(const SafetyFilterConfig& cfg, Safe
     float vo[3];
     obs_update_velocity(&st->obs, raw.obstacle_centre, vo);
     if (cfg.planner != 0)  // at its capture time: the measurement is obstacle_age old
-      harmonic_forecast_add(&st->forecast, raw.obstacle_centre, cfg.dt, raw.obstacle_age,
-                            raw.obstacle_new != 0);
+      harmonic_forecast_add(safety_filter_detail::forecast_config(cfg), &st->forecast,
+                            raw.obstacle_centre, cfg.dt, raw.obstacle_age, raw.obstacle_new != 0);
     if (st->good_cycles < cfg.recovery_cycles) {  // Step 3.
       ++st->good_cycles;
       out.flags |= kSfRecovering;
