@@ -89,12 +89,6 @@ inline void harmonic_forecast_reset(HarmonicForecastState* s) {
 
 namespace harmonic_forecast_detail {
 
-// Sample i (0: the newest) relative to the newest; its time relative to now (-its age) in *t.
-inline void sample(const HarmonicForecastState& s, int i, float x[3], float* t = nullptr) {
-  for (int a = 0; a < 3; ++a) x[a] = s.offset[i][a];
-  if (t) *t = -s.age[i];
-}
-
 // The sums of the normal equations over samples first .. first + n - 1 on the basis
 // {1, t, cos wt, sin wt}: the line's part, which no rate changes, ...
 struct LineSums {
@@ -224,10 +218,7 @@ inline void fit_line(const HarmonicForecastState& s, HarmonicFit* f) {
   f->model = 1;
   f->w = 0.0f;
   for (int a = 0; a < 3; ++a)
-    for (int r = 0; r < 4; ++r) f->coef[a][r] = 0.0f;
-  float x[3];
-  sample(s, 0, x);
-  for (int a = 0; a < 3; ++a) f->coef[a][0] = x[a];  // hold
+    for (int r = 0; r < 4; ++r) f->coef[a][r] = 0.0f;  // hold the newest sample (offset 0)
   float res;
   float coef[3][4];
   if (n >= 2 && solve(line_sums(s, 0, n), nullptr, 0.0f, 2, coef, &res))
