@@ -20,7 +20,9 @@
 // exception-free, fixed loop bounds, canonical arithmetic. Used by safety_filter.hpp.
 #pragma once
 
-#include <cmath>  // std::sqrt only (correctly rounded by IEEE: bit-exact everywhere)
+// std::sqrt only: IEEE-754 requires it correctly rounded, so it is bit-exact everywhere, and with
+// -fno-math-errno it compiles to vsqrt on the M7 (firmware_m7_image fails on any libm symbol).
+#include <cmath>
 #include <cstdint>
 
 #include "evade/runtime/benchmark_spec.hpp"

@@ -16,7 +16,9 @@
 // owns HarmonicForecastState.
 #pragma once
 
-#include <cmath>  // std::sqrt only (correctly rounded by IEEE: bit-exact everywhere)
+// std::sqrt only: IEEE-754 requires it correctly rounded, so it is bit-exact everywhere, and with
+// -fno-math-errno it compiles to vsqrt on the M7 (firmware_m7_image fails on any libm symbol).
+#include <cmath>
 
 #include "evade/runtime/det_math.hpp"
 #include "evade/runtime/finite.hpp"
@@ -89,8 +91,8 @@ inline void harmonic_forecast_reset(HarmonicForecastState* s) {
 
 namespace harmonic_forecast_detail {
 
-// The sums of the normal equations over samples first .. first + n - 1 on the basis
-// {1, t, cos wt, sin wt}: the line's part, which no rate changes, ...
+// The sums of the normal equations over the newest n samples on the basis {1, t, cos wt, sin wt}:
+// the line's part, which no rate changes, ...
 struct LineSums {
   float one, t, tt;  // sum of 1, t, t^2
   float x[3], tx[3];
@@ -103,9 +105,9 @@ struct RateSums {
   float xc[3], xs[3];
 };
 
-inline LineSums line_sums(const HarmonicForecastState& s, int first, int n) {
+inline LineSums line_sums(const HarmonicForecastState& s, int n) {
   LineSums m{0, 0, 0, {0, 0, 0}, {0, 0, 0}, 0};
-  for (int i = first; i < first + n; ++i) {
+  for (int i = 0; i < n; ++i) {
     const float t = -s.age[i];
     const float* x = s.offset[i];
     m.one = m.one + 1.0f;
@@ -120,13 +122,12 @@ inline LineSums line_sums(const HarmonicForecastState& s, int first, int n) {
   return m;
 }
 
-// The rate's sums from each sample's cos and sin (c[k], sn[k] for sample first + k).
-inline RateSums rate_sums(const HarmonicForecastState& s, int first, int n, const float* c,
-                          const float* sn) {
+// The rate's sums from each sample's cos and sin (c[k], sn[k] for sample k).
+inline RateSums rate_sums(const HarmonicForecastState& s, int n, const float* c, const float* sn) {
   RateSums m{0, 0, 0, 0, 0, 0, 0, {0, 0, 0}, {0, 0, 0}};
   for (int k = 0; k < n; ++k) {
-    const float t = -s.age[first + k];
-    const float* x = s.offset[first + k];
+    const float t = -s.age[k];
+    const float* x = s.offset[k];
     m.c = m.c + c[k];
     m.s = m.s + sn[k];
     m.tc = m.tc + t * c[k];
@@ -142,11 +143,12 @@ inline RateSums rate_sums(const HarmonicForecastState& s, int first, int n, cons
   return m;
 }
 
-// Solves the normal equations on the first `terms` of the basis (2: the line, from `line`
-// alone; 4: the harmonic, amplitudes with the ridge): the coefficients (relative to the newest
-// sample) and the residual |X|^2 - x . b; false if singular.
-inline bool solve(const LineSums& line, const RateSums* rate, float ridge, int terms,
-                  float coef[3][4], float* residual) {
+// Solves the normal equations of the line (rate null: {1, t}) or the harmonic (all four terms,
+// amplitudes with the ridge): the coefficients (relative to the newest sample) and the residual
+// |X|^2 - x . b; false if singular.
+inline bool solve(const LineSums& line, const RateSums* rate, float ridge, float coef[3][4],
+                  float* residual) {
+  const int terms = rate ? 4 : 2;
   float A[4][4] = {{line.one, line.t, 0, 0}, {line.t, line.tt, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
   float b[3][4];
   for (int a = 0; a < 3; ++a) {
@@ -155,7 +157,7 @@ inline bool solve(const LineSums& line, const RateSums* rate, float ridge, int t
     b[a][2] = rate ? rate->xc[a] : 0.0f;
     b[a][3] = rate ? rate->xs[a] : 0.0f;
   }
-  if (terms > 2 && rate) {
+  if (rate) {
     A[0][2] = A[2][0] = rate->c;
     A[0][3] = A[3][0] = rate->s;
     A[1][2] = A[2][1] = rate->tc;
@@ -163,8 +165,6 @@ inline bool solve(const LineSums& line, const RateSums* rate, float ridge, int t
     A[2][2] = rate->cc + ridge;
     A[2][3] = A[3][2] = rate->cs;
     A[3][3] = rate->ss + ridge;
-  } else {
-    terms = 2;
   }
   // Cholesky of the terms x terms block, then three solves.
   float L[4][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
@@ -200,14 +200,13 @@ inline bool solve(const LineSums& line, const RateSums* rate, float ridge, int t
   return is_finite(res);
 }
 
-// The harmonic at rate w over samples first .. first + n - 1 (n <= kHarmonicMaxWindow).
+// The harmonic at rate w over the newest n samples (n <= kHarmonicMaxWindow).
 inline bool fit_rate_at(const HarmonicForecastState& s, const HarmonicForecastConfig& cfg,
-                        const LineSums& line, int first, int n, float w, float coef[3][4],
-                        float* residual) {
+                        const LineSums& line, int n, float w, float coef[3][4], float* residual) {
   float c[kHarmonicMaxWindow], sn[kHarmonicMaxWindow];
-  for (int k = 0; k < n; ++k) det_sin_cos(w * -s.age[first + k], &sn[k], &c[k]);
-  const RateSums rate = rate_sums(s, first, n, c, sn);
-  return solve(line, &rate, cfg.ridge, 4, coef, residual);
+  for (int k = 0; k < n; ++k) det_sin_cos(w * -s.age[k], &sn[k], &c[k]);
+  const RateSums rate = rate_sums(s, n, c, sn);
+  return solve(line, &rate, cfg.ridge, coef, residual);
 }
 
 // The line over the newest kHarmonicLineWindow samples (fewer if fewer are held): model 1, or
@@ -221,7 +220,7 @@ inline void fit_line(const HarmonicForecastState& s, HarmonicFit* f) {
     for (int r = 0; r < 4; ++r) f->coef[a][r] = 0.0f;  // hold the newest sample (offset 0)
   float res;
   float coef[3][4];
-  if (n >= 2 && solve(line_sums(s, 0, n), nullptr, 0.0f, 2, coef, &res))
+  if (n >= 2 && solve(line_sums(s, n), nullptr, 0.0f, coef, &res))
     for (int a = 0; a < 3; ++a)
       for (int r = 0; r < 4; ++r) f->coef[a][r] = coef[a][r];
 }
@@ -237,21 +236,20 @@ inline bool plausible(const HarmonicFit& f, const HarmonicForecastConfig& cfg) {
 // kHarmonicMinWindow or singular.
 inline bool fit_harmonic(const HarmonicForecastState& s, const HarmonicForecastConfig& cfg,
                          HarmonicFit* best) {
-  const int first = 0;
   const int window = cfg.window < kHarmonicMinWindow
                          ? kHarmonicMinWindow
                          : (cfg.window > kHarmonicMaxWindow ? kHarmonicMaxWindow : cfg.window);
   int n = s.count;
   if (n > window) n = window;
   if (n < kHarmonicMinWindow) return false;
-  const LineSums line = line_sums(s, first, n);
+  const LineSums line = line_sums(s, n);
   bool have = false;
   float best_res = 0.0f;
   // Fits at rate w, keeps the best; returns the residual (3e38 if singular).
   auto fit_rate = [&](float w) {
     float coef[3][4];
     float res;
-    if (!fit_rate_at(s, cfg, line, first, n, w, coef, &res)) return 3.0e38f;
+    if (!fit_rate_at(s, cfg, line, n, w, coef, &res)) return 3.0e38f;
     if (!have || res < best_res) {
       have = true;
       best_res = res;
@@ -262,38 +260,36 @@ inline bool fit_harmonic(const HarmonicForecastState& s, const HarmonicForecastC
     return res;
   };
   const float step = cfg.rate_step > 1e-3f ? cfg.rate_step : 1e-3f;
-  float centre = cfg.min_rate;
-  {
-    // The grid only brackets the rate (the fits that are kept are the direct ones below), so
-    // each sample's cos and sin step from one rate to the next by the angle-addition rotation
-    // (two det_sin_cos per sample instead of one per sample and rate; ~1e-6 off after 100 steps).
-    float c[kHarmonicMaxWindow], sn[kHarmonicMaxWindow], cd[kHarmonicMaxWindow],
-        sd[kHarmonicMaxWindow];
-    for (int k = 0; k < n; ++k) {
-      const float t = -s.age[first + k];
-      det_sin_cos(cfg.min_rate * t, &sn[k], &c[k]);
-      det_sin_cos(step * t, &sd[k], &cd[k]);
-    }
-    bool found = false;
-    float grid_res = 0.0f;
-    for (int i = 0; i < kHarmonicMaxRates; ++i) {
-      const float w = cfg.min_rate + static_cast<float>(i) * step;
-      if (w > cfg.max_rate) break;
-      const RateSums rate = rate_sums(s, first, n, c, sn);
-      float coef[3][4], res;
-      if (solve(line, &rate, cfg.ridge, 4, coef, &res) && (!found || res < grid_res)) {
-        found = true;
-        grid_res = res;
-        centre = w;
-      }
-      for (int k = 0; k < n; ++k) {
-        const float c_next = c[k] * cd[k] - sn[k] * sd[k];
-        sn[k] = sn[k] * cd[k] + c[k] * sd[k];
-        c[k] = c_next;
-      }
-    }
-    if (!found) return false;
+  float centre = cfg.min_rate;  // the grid's best rate
+  // The grid only brackets the rate (the fits that are kept are the direct ones below), so
+  // each sample's cos and sin step from one rate to the next by the angle-addition rotation
+  // (two det_sin_cos per sample instead of one per sample and rate; ~1e-6 off after 100 steps).
+  float c[kHarmonicMaxWindow], sn[kHarmonicMaxWindow], cd[kHarmonicMaxWindow],
+      sd[kHarmonicMaxWindow];
+  for (int k = 0; k < n; ++k) {
+    const float t = -s.age[k];
+    det_sin_cos(cfg.min_rate * t, &sn[k], &c[k]);
+    det_sin_cos(step * t, &sd[k], &cd[k]);
   }
+  bool found = false;
+  float grid_res = 0.0f;
+  for (int i = 0; i < kHarmonicMaxRates; ++i) {
+    const float w = cfg.min_rate + static_cast<float>(i) * step;
+    if (w > cfg.max_rate) break;
+    const RateSums rate = rate_sums(s, n, c, sn);
+    float coef[3][4], res;
+    if (solve(line, &rate, cfg.ridge, coef, &res) && (!found || res < grid_res)) {
+      found = true;
+      grid_res = res;
+      centre = w;
+    }
+    for (int k = 0; k < n; ++k) {
+      const float c_next = c[k] * cd[k] - sn[k] * sd[k];
+      sn[k] = sn[k] * cd[k] + c[k] * sd[k];
+      c[k] = c_next;
+    }
+  }
+  if (!found) return false;
   fit_rate(centre);
   // Golden section within one grid step of the centre (one fit per step): the rate is
   // continuous, and a grid alone leaves a phase error that grows along the forecast.
