@@ -43,6 +43,10 @@ if(EVADE_BUILD_TRAIN)
     set_tests_properties(rtde_loopback_${scenario} PROPERTIES TIMEOUT 90
       ENVIRONMENT "TEST_TMPDIR=${EVADE_TEST_TMPDIR}")
   endforeach()
+  # The free-running scenario runs in real time: beside another test on a loaded 2-core machine
+  # evade-ursim was once descheduled for 105 ms, and evade-ur then stopped as it must (no state
+  # package for 100 ms). It runs alone, so the check is of the mechanism, not of the neighbours.
+  set_tests_properties(rtde_loopback_freerun PROPERTIES RUN_SERIAL TRUE)
   # Lockstep under the camera profile: measurements sent as they arrive (late, 30 Hz, some lost),
   # and a supervisor watchdog (0.07 s) that the camera's 40-73 ms ages trip on part of the cycles,
   # so the episodes equal the host SIL's only if every stamp reaches the firmware as there.
