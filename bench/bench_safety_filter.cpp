@@ -6,7 +6,10 @@
 // BM_SafetyFilterPlanning: the planning mode with models/safety_filter_planning.json after 45
 // cycles of an obstacle circling at 12 rad/s (the harmonic forecast's full window); Arg 0: the
 // circle sweeps through the forearm, so the held plan fails and every backup plan is simulated
-// (the worst case); Arg 1: the circle 1 m away (forecast + the held plan's rollout only).
+// (the worst case); Arg 1: the circle 1 m away (forecast + the held plan's rollout only). Both
+// at an arrival that runs the forecast's rate grid (the shipped file's forecast_grid_every 1:
+// every arrival); Arg 2: as 1 at a warm-started arrival (forecast_grid_every > 1: the golden
+// section around the previous arrival's rate only).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -99,7 +102,7 @@ const SafetyFilterConfig& planning_config() {
 
 // 45 cycles of an obstacle on a circle (radius 0.15 m, 12 rad/s, in the x-z plane) centred
 // `offset` metres from the forearm's middle along -z, the nominal command held.
-Case make_planning_case(float offset) {
+Case make_planning_case(float offset, bool warm) {
   const SafetyFilterConfig& cfg = planning_config();
   Case c;
   evade::safety_filter_reset(&c.state, cfg);
@@ -125,13 +128,15 @@ Case make_planning_case(float offset) {
     if (i < 44) evade::safety_filter_step(cfg, &c.state, c.in);
   }
   for (int j = 0; j < kJ; ++j) c.state.velocity[j] = c.nominal[j];
+  c.state.forecast.warm_arrivals = warm ? 1 : 0;  // the 44th arrival's harmonic is the warm rate
   return c;
 }
 
 void BM_SafetyFilterPlanning(benchmark::State& bs) {
-  static const Case cases[2] = {make_planning_case(0.15f), make_planning_case(1.0f)};
+  static const Case cases[3] = {make_planning_case(0.15f, false), make_planning_case(1.0f, false),
+                                make_planning_case(1.0f, true)};
   run(bs, cases[bs.range(0)], planning_config());
 }
-BENCHMARK(BM_SafetyFilterPlanning)->Arg(0)->Arg(1);
+BENCHMARK(BM_SafetyFilterPlanning)->Arg(0)->Arg(1)->Arg(2);
 
 }  // namespace

@@ -52,14 +52,16 @@ evade_warnings(evade-firmware-record)
 
 # The recorded episode, made at build time (small: ~240 cycles x 64 bytes).
 set(EVADE_FIRMWARE_APF ${PROJECT_SOURCE_DIR}/models/apf_combined.json)
+set(EVADE_FIRMWARE_PLANNING_FILTER ${PROJECT_SOURCE_DIR}/models/safety_filter_planning.json)
 set(EVADE_FIRMWARE_RECORDING_DIR ${CMAKE_CURRENT_BINARY_DIR}/recording)
 set(recording ${EVADE_FIRMWARE_RECORDING_DIR}/firmware_recording.hpp)
 add_custom_command(
   OUTPUT ${recording}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${EVADE_FIRMWARE_RECORDING_DIR}
-  COMMAND evade-firmware-record --apf ${EVADE_FIRMWARE_APF} --dataset 2d --cycles 200
+  COMMAND evade-firmware-record --apf ${EVADE_FIRMWARE_APF}
+          --planning-filter ${EVADE_FIRMWARE_PLANNING_FILTER} --dataset 2d --cycles 200
           --clearance 0.1 --out ${recording}
-  DEPENDS evade-firmware-record ${EVADE_FIRMWARE_APF}
+  DEPENDS evade-firmware-record ${EVADE_FIRMWARE_APF} ${EVADE_FIRMWARE_PLANNING_FILTER}
   COMMENT "evade-firmware-record: host SIL episode for the on-target replay"
   VERBATIM)
 add_custom_target(evade_firmware_recording DEPENDS ${recording})

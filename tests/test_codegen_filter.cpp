@@ -33,7 +33,7 @@ bool same_bits(const float* a, const float* b, int n) {
 }
 
 bool same_config(const evade::SafetyFilterConfig& a, const evade::SafetyFilterConfig& b) {
-  return std::memcmp(&a, &b, sizeof a) == 0;  // no padding: 25 four-byte fields
+  return std::memcmp(&a, &b, sizeof a) == 0;  // no padding: 26 four-byte fields
 }
 
 TEST(GeneratedFilter, ParametersAreTheFilesAndTheDefaults) {

@@ -91,6 +91,13 @@ TEST(FilterController, ReadsAGoodParameterFile) {
   EXPECT_EQ(c.forecast_window, 30);
   EXPECT_EQ(c.forecast_rate_step, 0.5f);
   EXPECT_EQ(c.forecast_refine, 8);
+  // forecast_grid_every is optional: a file written before it behaves as then (the grid at
+  // every arrival).
+  EXPECT_EQ(c.forecast_grid_every, 1);
+  nlohmann::json with_grid = nlohmann::json::parse(kGoodParams);
+  with_grid["params"]["forecast_grid_every"] = 5;
+  ScratchFile h(with_grid.dump());
+  EXPECT_EQ(load_safety_filter_param_file(h.path()).forecast_grid_every, 5);
   // Round trip through the writer.
   const nlohmann::json j = {{"params", safety_filter_params_to_json(c)}};
   ScratchFile g(j.dump());
@@ -101,6 +108,7 @@ TEST(FilterController, ReadsAGoodParameterFile) {
   EXPECT_EQ(d.sweeps, c.sweeps);
   EXPECT_EQ(d.planner, c.planner);
   EXPECT_EQ(d.forecast_rate_step, c.forecast_rate_step);
+  EXPECT_EQ(d.forecast_grid_every, c.forecast_grid_every);
 }
 
 TEST(FilterController, TheShippedParameterFileLoads) {
@@ -137,6 +145,9 @@ TEST(FilterController, BadParameterFilesNameFileAndKey) {
       {with("sweeps", 2.5), "params.sweeps = 2.5 must be an integer"},
       {with("lag", "0.01"), "params.lag must be a number"},
       {with("bogus", 1), "unknown key params.bogus"},
+      {with("forecast_grid_every", 0),
+       "params.forecast_grid_every = 0 is outside the admissible range [1, 100] arrivals"},
+      {with("forecast_grid_every", 2.5), "params.forecast_grid_every = 2.5 must be an integer"},
       {R"({"params": {"margin": 1e999}})", "not valid JSON"},
   };
   for (const Case& c : cases) {

@@ -63,6 +63,48 @@ TEST(HarmonicForecast, AnExactCircleIsForecastAlongItsArc) {
   }
 }
 
+// grid_every 5: four arrivals in five start the rate's golden section from the previous
+// arrival's rate instead of the grid. On a circle that speeds up from 12 to 20 rad/s (a jump of 8
+// grid steps, beyond one warm search's reach) the next grid arrival finds the new rate, and the
+// forecast is as good as with the grid at every arrival once the window holds the new circle only.
+TEST(HarmonicForecast, WarmStartedArrivalsFollowTheRateAndTheGridCatchesAJump) {
+  HarmonicForecastConfig warm_cfg;
+  warm_cfg.grid_every = 5;
+  HarmonicForecastState warm, grid;
+  harmonic_forecast_reset(&warm);
+  harmonic_forecast_reset(&grid);
+  int grids = 0;
+  for (int k = 0; k < 150; ++k) {
+    const double t = k * 0.01, w = k < 60 ? 12.0 : 20.0, t0 = k < 60 ? 0.0 : 0.6;
+    double x[3];
+    circle(w, t - t0, x);
+    const float f[3] = {static_cast<float>(x[0]), static_cast<float>(x[1]),
+                        static_cast<float>(x[2])};
+    const int before = warm.warm_arrivals;
+    const bool had_harmonic = warm.harmonic[0].model == 2;
+    harmonic_forecast_add(warm_cfg, &warm, f, 0.01f);
+    harmonic_forecast_add(HarmonicForecastConfig{}, &grid, f, 0.01f);
+    if (k > 20 && warm.warm_arrivals == 4) ++grids;  // the counter restarts at a grid arrival
+    if (k > 20 && before > 0) {  // a warm arrival, or the grid if no plausible harmonic was held
+      EXPECT_EQ(warm.warm_arrivals, had_harmonic ? before - 1 : 4) << k;
+    }
+    if (k == 59 || k == 149) {  // a window of one circle
+      EXPECT_EQ(warm.chosen.model, 2) << k;
+      EXPECT_NEAR(warm.chosen.w, w, 0.05) << k;  // as the grid's (the ridge's bias)
+      EXPECT_NEAR(grid.chosen.w, w, 0.05) << k;
+      for (double tau : {0.05, 0.15}) {
+        float got[3];
+        harmonic_forecast_at(warm, static_cast<float>(tau), got);
+        double want[3];
+        circle(w, t - t0 + tau, want);
+        EXPECT_LT(distance3(got, want), 5e-3) << "k " << k << " tau " << tau;
+      }
+    }
+  }
+  EXPECT_GE(grids, 20);  // one arrival in five from k = 21 on
+  EXPECT_LE(grids, 30);
+}
+
 TEST(HarmonicForecast, AStraightLineIsForecastAsALine) {
   HarmonicForecastState st;
   harmonic_forecast_reset(&st);

@@ -161,8 +161,9 @@ const FilterField kFilterFields[] = {
     {"forecast_window", nullptr, &SafetyFilterConfig::forecast_window, ""},
     {"forecast_rate_step", &SafetyFilterConfig::forecast_rate_step, nullptr, "rad/s"},
     {"forecast_refine", nullptr, &SafetyFilterConfig::forecast_refine, ""},
+    {"forecast_grid_every", nullptr, &SafetyFilterConfig::forecast_grid_every, ""},
 };
-static_assert(sizeof(SafetyFilterConfig) == 25 * sizeof(float),
+static_assert(sizeof(SafetyFilterConfig) == 26 * sizeof(float),
               "SafetyFilterConfig changed: update kFilterFields");
 
 // A parameter's value for people: the shortest decimal of 6 to 9 digits that reads back as it.
@@ -274,26 +275,6 @@ void append_panel_weights(std::string* s, const std::string& name, const std::st
   *s += "};\n";
 }
 
-// The parameters as a constexpr function of hexfloat literals (exact, no static constructor).
-std::string emit_filter_config(const SafetyFilterConfig& c) {
-  std::string s;
-  s += "// The safety filter's parameters (evade::SafetyFilterConfig; see the comment block "
-       "above).\n";
-  s += "constexpr evade::SafetyFilterConfig safety_filter_config() noexcept {\n";
-  s += "  evade::SafetyFilterConfig c{};\n";
-  for (const FilterField& f : kFilterFields) {
-    const std::string value = f.integer ? str(c.*f.integer) : hexfloat_literal(c.*f.real);
-    std::string line = "  c." + std::string(f.name) + " = " + value + ";";
-    if (f.real)
-      line += std::string(line.size() < 48 ? 48 - line.size() : 1, ' ') + "// " +
-              filter_value_text(c, f) + (*f.unit ? std::string(" ") + f.unit : "");
-    s += line + "\n";
-  }
-  s += "  return c;\n";
-  s += "}\n\n";
-  return s;
-}
-
 std::string emit_header(const EmitInput& in) {
   const PolicyModel& m = in.policy->model();
   const std::string& n = in.name;
@@ -329,7 +310,10 @@ std::string emit_header(const EmitInput& in) {
                                                 : "kStrict;  // every + and * rounded\n");
   s += "constexpr float kActionScale = " + hexfloat_literal(static_cast<float>(m.action_scale)) +
        ";  // rad/s per unit action\n\n";
-  if (in.filter) s += emit_filter_config(*in.filter);
+  if (in.filter)
+    s += "// The safety filter's parameters (evade::SafetyFilterConfig; see the comment block "
+         "above).\n" +
+         emit_filter_config(*in.filter, "safety_filter_config");
   s += "// Working memory of one policy() call.\n";
   s += "struct Scratch {\n";
   s += "  float input[kObsDim];  // the network input (normalised observation)\n";
@@ -740,6 +724,23 @@ inline CheckResult check_all() noexcept {
 }
 
 }  // namespace
+
+std::string emit_filter_config(const SafetyFilterConfig& c, const std::string& function_name) {
+  std::string s;
+  s += "constexpr evade::SafetyFilterConfig " + function_name + "() noexcept {\n";
+  s += "  evade::SafetyFilterConfig c{};\n";
+  for (const FilterField& f : kFilterFields) {
+    const std::string value = f.integer ? str(c.*f.integer) : hexfloat_literal(c.*f.real);
+    std::string line = "  c." + std::string(f.name) + " = " + value + ";";
+    if (f.real)
+      line += std::string(line.size() < 48 ? 48 - line.size() : 1, ' ') + "// " +
+              filter_value_text(c, f) + (*f.unit ? std::string(" ") + f.unit : "");
+    s += line + "\n";
+  }
+  s += "  return c;\n";
+  s += "}\n\n";
+  return s;
+}
 
 std::string observation_layout_description(const std::string& layout_name) {
   const std::string paper =

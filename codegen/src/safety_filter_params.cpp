@@ -37,6 +37,8 @@ const SafetyFilterParamInfo kSafetyFilterParamInfo[kSafetyFilterNumParams] = {
     {"forecast_rate_step", 0.01, 5.0, "rad/s", &SafetyFilterConfig::forecast_rate_step, nullptr},
     {"forecast_refine", 0, kHarmonicMaxRefine, "steps", nullptr,
      &SafetyFilterConfig::forecast_refine},
+    {"forecast_grid_every", 1, 100, "arrivals", nullptr, &SafetyFilterConfig::forecast_grid_every,
+     true},
 };
 
 SafetyFilterConfig safety_filter_params_from_json(const nlohmann::json& params,
@@ -59,6 +61,7 @@ SafetyFilterConfig safety_filter_params_from_json(const nlohmann::json& params,
   SafetyFilterConfig c;
   for (int i = 0; i < kSafetyFilterNumParams; ++i) {
     const SafetyFilterParamInfo& info = kSafetyFilterParamInfo[i];
+    if (info.optional && !params.contains(info.name)) continue;  // the config's default
     const double x =
         read_ranged_param(params, info.name, info.lower, info.upper, info.unit, prefix);
     if (info.integer && x != std::floor(x))

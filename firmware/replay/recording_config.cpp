@@ -18,5 +18,9 @@ FirmwareConfig recording_config() {
   return config;
 }
 
+SafetyFilterConfig planning_filter_config() {
+  return recording::planning_filter_config();
+}
+
 }  // namespace firmware
 }  // namespace evade

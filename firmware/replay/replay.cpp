@@ -147,7 +147,7 @@ ReplayResult run_replay(FirmwareState* state) {
   FirmwareConfig filtered = config;
   filtered.filter.enabled = true;
   r.filter = run_filtered(filtered, state);
-  filtered.filter.config.planner = 1;
+  filtered.filter.config = planning_filter_config();
   r.planning = run_filtered(filtered, state);
   return r;
 }

@@ -47,6 +47,10 @@ uint32_t replay_timer_ticks();
 // The firmware configuration the recording was made with (APF parameters, clearance rule).
 FirmwareConfig recording_config();
 
+// The safety filter parameters of the planning pass (d): models/safety_filter_planning.json's,
+// written into the recording header at build time (evade-firmware-record --planning-filter).
+SafetyFilterConfig planning_filter_config();
+
 // Runs both checks. `state` is the caller's (static on the target).
 ReplayResult run_replay(FirmwareState* state);
 

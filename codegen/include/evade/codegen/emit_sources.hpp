@@ -43,6 +43,10 @@ struct GeneratedSources {
 
 GeneratedSources emit_sources(const EmitInput& input);
 
+// The filter's parameters as C++: `constexpr evade::SafetyFilterConfig FUNCTION_NAME() noexcept`
+// of hexfloat literals (exact, no static constructor), each real with its decimal in a comment.
+std::string emit_filter_config(const SafetyFilterConfig& c, const std::string& function_name);
+
 // One line per observation element group, e.g. "q[6], target - ee[3], ...", for a layout name.
 std::string observation_layout_description(const std::string& layout_name);
 

@@ -5,7 +5,9 @@
 //   harmonic  x(t) = c + d t + a cos(w t) + b sin(w t) over the newest `window` samples, one rate
 //             w for all three axes: a grid min_rate, min_rate + rate_step, ... max_rate, then
 //             `refine` golden-section fits within one grid step of the grid's best (by residual):
-//             circles, ellipses and helices, and straight segments (a, b small).
+//             circles, ellipses and helices, and straight segments (a, b small). With
+//             grid_every > 1 the grid runs at one arrival in grid_every; between, the golden
+//             section searches one grid step around the previous arrival's rate (warm start).
 // Both are fitted when a measurement arrives. A back-test picks the model: of the two fits made
 // kHarmonicBacktest arrivals before (without the newest samples), the one that forecast the
 // newest samples better names the model of this arrival's fits (the harmonic only if its
@@ -41,6 +43,9 @@ struct HarmonicForecastConfig {
   float max_rate = 27.0f;   // [rad/s] (above the benchmark's 8 pi)
   float rate_step = 0.25f;  // [rad/s]
   int refine = 16;          // golden-section fits (0..kHarmonicMaxRefine; below 2: none)
+  // The grid at one arrival in grid_every (1: every arrival), and whenever the previous arrival
+  // has no plausible harmonic; between, a warm start from the previous arrival's rate.
+  int grid_every = 1;
   // Ridge on the amplitudes [m^2 per unit]: a slow rate over a short window makes cos and sin
   // nearly collinear with 1 and t; without it the fit trades huge cancelling amplitudes for noise.
   float ridge = 1e-4f;
@@ -70,6 +75,7 @@ struct HarmonicForecastState {
   HarmonicFit line[kHarmonicBacktest + 1];  // at the newest arrivals, newest first
   HarmonicFit harmonic[kHarmonicBacktest + 1];  // model 0 where none was plausible
   HarmonicFit chosen;                           // the forecast: line[0] or harmonic[0]
+  int warm_arrivals;  // arrivals left before the next grid search (grid_every > 1)
 };
 
 inline void harmonic_forecast_reset(HarmonicForecastState* s) {
@@ -87,6 +93,7 @@ inline void harmonic_forecast_reset(HarmonicForecastState* s) {
     s->harmonic[i] = none;
   }
   s->chosen = none;
+  s->warm_arrivals = 0;
 }
 
 namespace harmonic_forecast_detail {
@@ -232,10 +239,45 @@ inline bool plausible(const HarmonicFit& f, const HarmonicForecastConfig& cfg) {
   return true;
 }
 
+// The grid's best rate by residual over the newest n samples; false if no rate is solvable. The
+// grid only brackets the rate (the fits that are kept are direct ones at and around it), so each
+// sample's cos and sin step from one rate to the next by the angle-addition rotation (two
+// det_sin_cos per sample instead of one per sample and rate; ~1e-6 off after 100 steps).
+inline bool grid_best_rate(const HarmonicForecastState& s, const HarmonicForecastConfig& cfg,
+                           const LineSums& line, int n, float step, float* centre) {
+  float c[kHarmonicMaxWindow], sn[kHarmonicMaxWindow], cd[kHarmonicMaxWindow],
+      sd[kHarmonicMaxWindow];
+  for (int k = 0; k < n; ++k) {
+    const float t = -s.age[k];
+    det_sin_cos(cfg.min_rate * t, &sn[k], &c[k]);
+    det_sin_cos(step * t, &sd[k], &cd[k]);
+  }
+  bool found = false;
+  float grid_res = 0.0f;
+  for (int i = 0; i < kHarmonicMaxRates; ++i) {
+    const float w = cfg.min_rate + static_cast<float>(i) * step;
+    if (w > cfg.max_rate) break;
+    const RateSums rate = rate_sums(s, n, c, sn);
+    float coef[3][4], res;
+    if (solve(line, &rate, cfg.ridge, coef, &res) && (!found || res < grid_res)) {
+      found = true;
+      grid_res = res;
+      *centre = w;
+    }
+    for (int k = 0; k < n; ++k) {
+      const float c_next = c[k] * cd[k] - sn[k] * sd[k];
+      sn[k] = sn[k] * cd[k] + c[k] * sd[k];
+      c[k] = c_next;
+    }
+  }
+  return found;
+}
+
 // The harmonic over the newest cfg.window samples (all if fewer); false if fewer than
-// kHarmonicMinWindow or singular.
+// kHarmonicMinWindow or singular. The rate's search starts from the grid, or from warm_rate
+// when not null (the golden section around it only).
 inline bool fit_harmonic(const HarmonicForecastState& s, const HarmonicForecastConfig& cfg,
-                         HarmonicFit* best) {
+                         const float* warm_rate, HarmonicFit* best) {
   const int window = cfg.window < kHarmonicMinWindow
                          ? kHarmonicMinWindow
                          : (cfg.window > kHarmonicMaxWindow ? kHarmonicMaxWindow : cfg.window);
@@ -260,36 +302,13 @@ inline bool fit_harmonic(const HarmonicForecastState& s, const HarmonicForecastC
     return res;
   };
   const float step = cfg.rate_step > 1e-3f ? cfg.rate_step : 1e-3f;
-  float centre = cfg.min_rate;  // the grid's best rate
-  // The grid only brackets the rate (the fits that are kept are the direct ones below), so
-  // each sample's cos and sin step from one rate to the next by the angle-addition rotation
-  // (two det_sin_cos per sample instead of one per sample and rate; ~1e-6 off after 100 steps).
-  float c[kHarmonicMaxWindow], sn[kHarmonicMaxWindow], cd[kHarmonicMaxWindow],
-      sd[kHarmonicMaxWindow];
-  for (int k = 0; k < n; ++k) {
-    const float t = -s.age[k];
-    det_sin_cos(cfg.min_rate * t, &sn[k], &c[k]);
-    det_sin_cos(step * t, &sd[k], &cd[k]);
+  float centre = 0.0f;
+  if (warm_rate) {  // within the grid's range, where the previous fits found it
+    centre = *warm_rate < cfg.min_rate ? cfg.min_rate
+                                       : (*warm_rate > cfg.max_rate ? cfg.max_rate : *warm_rate);
+  } else if (!grid_best_rate(s, cfg, line, n, step, &centre)) {
+    return false;
   }
-  bool found = false;
-  float grid_res = 0.0f;
-  for (int i = 0; i < kHarmonicMaxRates; ++i) {
-    const float w = cfg.min_rate + static_cast<float>(i) * step;
-    if (w > cfg.max_rate) break;
-    const RateSums rate = rate_sums(s, n, c, sn);
-    float coef[3][4], res;
-    if (solve(line, &rate, cfg.ridge, coef, &res) && (!found || res < grid_res)) {
-      found = true;
-      grid_res = res;
-      centre = w;
-    }
-    for (int k = 0; k < n; ++k) {
-      const float c_next = c[k] * cd[k] - sn[k] * sd[k];
-      sn[k] = sn[k] * cd[k] + c[k] * sd[k];
-      c[k] = c_next;
-    }
-  }
-  if (!found) return false;
   fit_rate(centre);
   // Golden section within one grid step of the centre (one fit per step): the rate is
   // continuous, and a grid alone leaves a phase error that grows along the forecast.
@@ -372,7 +391,9 @@ inline void harmonic_forecast_add(const HarmonicForecastConfig& cfg, HarmonicFor
   }
   fit_line(*s, &s->line[0]);
   HarmonicFit& harm = s->harmonic[0];
-  if (!(fit_harmonic(*s, cfg, &harm) && plausible(harm, cfg)))
+  const bool warm = s->warm_arrivals > 0 && s->harmonic[1].model == 2;
+  s->warm_arrivals = warm ? s->warm_arrivals - 1 : cfg.grid_every - 1;
+  if (!(fit_harmonic(*s, cfg, warm ? &s->harmonic[1].w : nullptr, &harm) && plausible(harm, cfg)))
     harm = HarmonicFit{0, 0.0f, {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}}, 0.0f};
   HarmonicFit* fitted[2] = {&s->line[0], &harm};
   for (HarmonicFit* f : fitted) {

@@ -121,6 +121,7 @@ struct SafetyFilterConfig {
   int forecast_window = 40;         // samples of the harmonic fit (8..kHarmonicMaxWindow)
   float forecast_rate_step = 1.0f;  // [rad/s] grid of the harmonic fit's rate
   int forecast_refine = 8;          // golden-section fits after the grid (below 2: none)
+  int forecast_grid_every = 1;      // the rate grid at one arrival in this many (else warm start)
 };
 
 // The planner's seed of its escape directions (safety_filter_reset).
@@ -335,6 +336,7 @@ inline HarmonicForecastConfig forecast_config(const SafetyFilterConfig& cfg) {
   fc.window = cfg.forecast_window;
   fc.rate_step = cfg.forecast_rate_step;
   fc.refine = cfg.forecast_refine;
+  fc.grid_every = cfg.forecast_grid_every;
   return fc;
 }
 
