@@ -284,10 +284,22 @@ inline CrossingPlannerOutput crossing_planner_step(const CrossingPlannerConfig& 
       }
     };
     if (st->plan_len == horizon) consider(Plan{kShifted, horizon - 1, {0, 0, 0, 0, 0, 0}});
+    // Prefixes at or beyond the horizon are one plan (the whole horizon): simulated once (a
+    // repeat scores the same and cannot win).
     const int brakes[kPlannerBrakes] = {2, 5, 10, 20, horizon};
-    for (int k : brakes) consider(Plan{kBrake, k < horizon ? k : horizon, {0, 0, 0, 0, 0, 0}});
+    bool brake_all = false;
+    for (int k : brakes) {
+      if (k >= horizon && brake_all) continue;
+      brake_all = brake_all || k >= horizon;
+      consider(Plan{kBrake, k < horizon ? k : horizon, {0, 0, 0, 0, 0, 0}});
+    }
     const int retreats[kPlannerRetreats] = {3, 6, 12, 24};
-    for (int k : retreats) consider(Plan{kRetreat, k < horizon ? k : horizon, {0, 0, 0, 0, 0, 0}});
+    bool retreat_all = false;
+    for (int k : retreats) {
+      if (k >= horizon && retreat_all) continue;
+      retreat_all = retreat_all || k >= horizon;
+      consider(Plan{kRetreat, k < horizon ? k : horizon, {0, 0, 0, 0, 0, 0}});
+    }
     SplitMix64 rng(st->rng);
     for (int i = 0; i < kPlannerEscapes; ++i) {
       Plan p{kEscape, 0, {0, 0, 0, 0, 0, 0}};
