@@ -135,11 +135,10 @@ std::string metrics_without_time(const std::string& path) {
   return out;
 }
 
-TEST(SacTrainer, KilledAndResumedRunEqualsUninterruptedRun) {
-  const std::string root = testing::TempDir() + "/evade_resume_test";
+// Trains c straight and killed at 1,200 steps then resumed, under root; expects the same bits.
+void expect_resumed_run_equals_uninterrupted(const TrainConfig& c, const std::string& root) {
   std::filesystem::remove_all(root);
   auto model = SimModel::load();
-  const TrainConfig c = tiny_config();
 
   Trainer straight(c, root + "/straight", model);
   straight.run();
@@ -178,6 +177,51 @@ TEST(SacTrainer, KilledAndResumedRunEqualsUninterruptedRun) {
   for (const auto& entry : std::filesystem::directory_iterator(root + "/resumed/snapshots"))
     snapshots += entry.path().extension() == ".safetensors";
   EXPECT_EQ(snapshots, 2);
+  if (straight.filter()) {  // the filter's states and counters were checkpointed too
+    ASSERT_NE(second.filter(), nullptr);
+    EXPECT_EQ(second.filter()->cycles(), straight.filter()->cycles());
+    EXPECT_EQ(second.filter()->acted(), straight.filter()->acted());
+  }
+}
+
+TEST(SacTrainer, KilledAndResumedRunEqualsUninterruptedRun) {
+  expect_resumed_run_equals_uninterrupted(tiny_config(),
+                                          testing::TempDir() + "/evade_resume_test");
+}
+
+// safety_filter: the planning filter between the actor and the environment. It acts (the
+// obstacle sweeps through the target), so the run differs from one without it; a resumed run is
+// still bit-identical; a bad parameter file is refused naming the config key.
+TEST(SacTrainer, TheSafetyFilterInTheLoopActsAndResumesBitForBit) {
+  TrainConfig c = tiny_config();
+  c.safety_filter = std::string(EVADE_SOURCE_DIR) + "/models/safety_filter_planning.json";
+  expect_resumed_run_equals_uninterrupted(c, testing::TempDir() + "/evade_filter_resume_test");
+
+  const std::string root = testing::TempDir() + "/evade_filter_test";
+  std::filesystem::remove_all(root);
+  auto model = SimModel::load();
+  c.total_steps = 1000;
+  TrainConfig plain = c;
+  plain.safety_filter.clear();
+  Trainer with(c, root + "/with", model), without(plain, root + "/without", model);
+  with.run();
+  without.run();
+  ASSERT_NE(with.filter(), nullptr);
+  EXPECT_EQ(without.filter(), nullptr);
+  EXPECT_EQ(with.filter()->cycles(), 1000);
+  EXPECT_GT(with.filter()->acted(), 0);
+  EXPECT_LT(with.filter()->acted(), with.filter()->cycles());
+  EXPECT_NE(agent_bits(with.agent()), agent_bits(without.agent()));
+
+  TrainConfig bad = c;
+  bad.safety_filter = root + "/missing.json";
+  try {
+    Trainer t(bad, root + "/bad", model);
+    FAIL() << "a missing safety filter file was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("config 'safety_filter'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("missing.json"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SacTrainer, SameSeedSameRun) {

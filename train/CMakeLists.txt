@@ -40,6 +40,7 @@ add_library(evade_train STATIC
   sac/train_config.cpp
   sac/sac_checkpoint.cpp
   sac/trainer.cpp
+  sac/training_filter.cpp
 )
 add_library(evade::train ALIAS evade_train)
 # Headers sit beside their sources, included by concern: "sim/reach_env.hpp", "sac/trainer.hpp".

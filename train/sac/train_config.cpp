@@ -41,6 +41,7 @@ std::string TrainConfig::to_json() const {
   j["obs_layout"] = obs_layout_info(obs_layout).name;
   j["perception"] = perception;
   if (!init_from.empty()) j["init_from"] = init_from;
+  if (!safety_filter.empty()) j["safety_filter"] = safety_filter;  // (older configs: absent)
   j["num_envs"] = num_envs;
   j["total_steps"] = total_steps;
   j["hidden"] = hidden;
@@ -109,6 +110,9 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
       if (!v.is_string() || v.get<std::string>().empty())
         fail(source, k, "must be the path of a networks.bin or checkpoint.bin");
       c.init_from = v.get<std::string>();
+    } else if (k == "safety_filter") {
+      if (!v.is_string()) fail(source, k, "must be the path of a safety filter parameter file");
+      c.safety_filter = v.get<std::string>();
     } else if (k == "num_envs") {
       c.num_envs = get_number<int>(v, k, source, 1, 256);
     } else if (k == "total_steps") {

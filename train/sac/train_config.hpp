@@ -52,6 +52,11 @@ struct TrainConfig {
   // normaliser; same hidden widths, observation size and obs_norm): fine-tuning. Its actor then
   // collects the first learning_starts steps (no updates yet) instead of uniform actions.
   std::string init_from;
+  // The safety filter in the loop: a parameter file (models/safety_filter_planning.json) whose
+  // filter runs between the actor's action and the environment, as `policy+filter:` runs it in
+  // evaluation. The buffer keeps the actor's action: the filter is part of the environment it
+  // learns. Empty = off (the action goes to the environment unchanged).
+  std::string safety_filter;
   long checkpoint_every = 100000;  // environment steps
   long log_every = 5000;           // environment steps between metrics rows
   int threads = 2;                 // environment workers

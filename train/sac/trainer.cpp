@@ -106,6 +106,11 @@ Trainer::Trainer(TrainConfig config, std::string run_dir, std::shared_ptr<const 
   next_log_ = config_.log_every;
   next_checkpoint_ = config_.checkpoint_every;
   if (config_.obs_norm) normalizer_.update(venv_.observations(), venv_.size());
+  if (!config_.safety_filter.empty()) {
+    filter_ = std::make_unique<TrainingFilter>(config_.safety_filter, venv_.size());
+    std::fprintf(stderr, "[%s] safety filter in the loop: %s\n", config_.name.c_str(),
+                 config_.safety_filter.c_str());
+  }
   if (!config_.demo_controller.empty()) {
     ControllerFactory factory;
     try {
@@ -217,6 +222,7 @@ void Trainer::save_state(BinaryWriter* w, bool full) const {
     replay_.save(w);
     if (!demos_.empty()) demo_buffer_.save(w);
     venv_.save(w);
+    if (filter_) filter_->save(w);
   }
 }
 
@@ -258,6 +264,7 @@ void Trainer::load_state(BinaryReader* r, bool full, bool networks_only) {
     replay_.load(r);
     if (!demos_.empty()) demo_buffer_.load(r);
     venv_.load(r);
+    if (filter_) filter_->load(r);
   }
   if (!r->at_end()) throw std::runtime_error("checkpoint has trailing bytes");
 }
@@ -406,7 +413,7 @@ void Trainer::run(const std::function<bool()>& stop) {
   session_start_ = rate_window_start_ = now_s();
   rate_window_steps_ = steps_;
   const int N = venv_.size(), D = venv_.obs_dim(), A = kActionDim;
-  Mat<float> obs_batch(D, N), actions(A, N), eps(A, N);
+  Mat<float> obs_batch(D, N), actions(A, N), eps(A, N), executed(A, N);
   std::vector<float> obs_before(static_cast<size_t>(N) * D);
   SacBatch<float> batch, demo_batch;
   Mat<float> eps_pi(A, config_.batch_size), eps_next(A, config_.batch_size);
@@ -425,7 +432,12 @@ void Trainer::run(const std::function<bool()>& stop) {
       agent_.actor_forward(obs_batch, eps, &pass);
       actions = pass.action;
     }
-    venv_.step(actions.data());
+    if (filter_) {  // the buffer keeps `actions`: the filter is part of the environment
+      filter_->apply(venv_, actions, &executed);
+      venv_.step(executed.data());
+    } else {
+      venv_.step(actions.data());
+    }
     if (config_.obs_norm) normalizer_.update(venv_.observations(), N);
     for (int i = 0; i < N; ++i) {
       const bool done = venv_.dones()[i];
@@ -437,6 +449,7 @@ void Trainer::run(const std::function<bool()>& stop) {
         demo_buffer_.add(&obs_before[i * D], actions.col(i).data(), reward, next, terminal);
       if (done) {
         if (warming_up && !demos_.empty()) demos_[i]->reset();
+        if (filter_) filter_->reset(i);
         const EpisodeEnd& e = venv_.episode_end(i);
         recent_.push_back({e.episode_return, e.steps, e.outcome});
         if (static_cast<int>(recent_.size()) > kStatWindow) recent_.pop_front();
@@ -507,6 +520,12 @@ void Trainer::run(const std::function<bool()>& stop) {
   }
   progress_line(true);
   std::fprintf(stderr, "\n");
+  if (filter_ && filter_->cycles() > 0)
+    std::fprintf(stderr, "[%s] safety filter: acted on %.2f %% of %lld cycles\n",
+                 config_.name.c_str(),
+                 100.0 * static_cast<double>(filter_->acted()) /
+                     static_cast<double>(filter_->cycles()),
+                 filter_->cycles());
 }
 
 }  // namespace evade::sac

@@ -24,6 +24,7 @@
 #include "sac/replay_buffer.hpp"
 #include "sac/sac_agent.hpp"
 #include "sac/train_config.hpp"
+#include "sac/training_filter.hpp"
 #include "sim/vec_env.hpp"
 
 namespace evade::sac {
@@ -59,6 +60,7 @@ class Trainer {
   // For tests that need to break the networks (divergence handling).
   SacAgent<float>& mutable_agent() { return agent_; }
   const std::deque<EpisodeStat>& recent_episodes() const { return recent_; }
+  const TrainingFilter* filter() const { return filter_.get(); }  // null without safety_filter
 
  private:
   void save_state(BinaryWriter* w, bool full) const;
@@ -84,6 +86,7 @@ class Trainer {
   ObsNormalizer normalizer_;
   Rng action_rng_, replay_rng_, noise_rng_;
   std::vector<std::unique_ptr<Controller>> demos_;  // one per environment, or none
+  std::unique_ptr<TrainingFilter> filter_;          // config safety_filter, or none
   long steps_ = 0, updates_ = 0, episodes_ = 0;
   double wall_time_s_ = 0;          // accumulated over resumes
   std::deque<EpisodeStat> recent_;  // last 50 episodes (the paper's log interval)
