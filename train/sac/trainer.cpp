@@ -521,11 +521,10 @@ void Trainer::run(const std::function<bool()>& stop) {
   progress_line(true);
   std::fprintf(stderr, "\n");
   if (filter_ && filter_->cycles() > 0)
-    std::fprintf(stderr, "[%s] safety filter: acted on %.2f %% of %lld cycles\n",
-                 config_.name.c_str(),
-                 100.0 * static_cast<double>(filter_->acted()) /
-                     static_cast<double>(filter_->cycles()),
-                 filter_->cycles());
+    std::fprintf(
+        stderr, "[%s] safety filter: acted on %.2f %% of %lld cycles\n", config_.name.c_str(),
+        100.0 * static_cast<double>(filter_->acted()) / static_cast<double>(filter_->cycles()),
+        filter_->cycles());
 }
 
 }  // namespace evade::sac
