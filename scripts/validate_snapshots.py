@@ -5,12 +5,14 @@ checkpoint's export as RUN/snapshots/policy_STEPS.safetensors.
 
 Usage: scripts/validate_snapshots.py RUN_DIR [--dataset combined] [--seeds 2] [--episodes 100]
                                      [--seed-base 500000000] [--threads 2] [--from-step 0]
-                                     [--perception PROFILE]
+                                     [--perception PROFILE] [--filter PARAMS.json]
 
 Validation seeds start at 500,000,000: never used for training (seeds < 1e9 drive training only
 through the config's own seed) nor for the held-out evaluation (1e9 and up). Results are appended
 to RUN_DIR/snapshots/validation.txt (already evaluated snapshots are skipped, so the script can run
 while training goes on); the best few are printed, ranked by success then fewer collisions.
+--filter evaluates each snapshot behind the safety filter (`policy+filter:SNAPSHOT,PARAMS`): for a
+run trained with the filter in the loop (config safety_filter).
 """
 import argparse
 import json
@@ -26,7 +28,8 @@ HEADER = "# snapshot  step  success%  collision%  failure%  (dataset, seeds x ep
 def evaluate(evade, path, args):
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "eval.json")
-        cmd = [evade, "eval", "--controller", "policy:" + path, "--dataset", args.dataset,
+        controller = f"policy+filter:{path},{args.filter}" if args.filter else "policy:" + path
+        cmd = [evade, "eval", "--controller", controller, "--dataset", args.dataset,
                "--seeds", str(args.seeds), "--episodes", str(args.episodes),
                "--seed-base", str(args.seed_base), "--threads", str(args.threads), "--json", out,
                "--perception", args.perception]
@@ -47,6 +50,8 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--from-step", type=int, default=0, help="skip snapshots before this step")
     ap.add_argument("--perception", default="ideal", help="evade eval --perception (default ideal)")
+    ap.add_argument("--filter", default="",
+                    help="safety filter parameter file: evaluate behind the filter")
     ap.add_argument("--evade", default="build/bin/evade")
     args = ap.parse_args()
 
@@ -66,6 +71,10 @@ def main():
     tag = f"{args.dataset} {args.seeds}x{args.episodes} {args.seed_base}"
     if args.perception != "ideal":  # ideal keeps the tag of the files written before profiles
         tag += f" perception={args.perception}"
+    if args.filter:
+        if not os.path.isfile(args.filter):
+            sys.exit(f"validate_snapshots: --filter '{args.filter}' is not a file")
+        tag += f" filter={os.path.basename(args.filter)}"
     done = {}
     if os.path.exists(table):
         with open(table) as f:

@@ -185,8 +185,7 @@ void expect_resumed_run_equals_uninterrupted(const TrainConfig& c, const std::st
 }
 
 TEST(SacTrainer, KilledAndResumedRunEqualsUninterruptedRun) {
-  expect_resumed_run_equals_uninterrupted(tiny_config(),
-                                          testing::TempDir() + "/evade_resume_test");
+  expect_resumed_run_equals_uninterrupted(tiny_config(), testing::TempDir() + "/evade_resume_test");
 }
 
 // safety_filter: the planning filter between the actor and the environment. It acts (the
@@ -212,6 +211,18 @@ TEST(SacTrainer, TheSafetyFilterInTheLoopActsAndResumesBitForBit) {
   EXPECT_GT(with.filter()->acted(), 0);
   EXPECT_LT(with.filter()->acted(), with.filter()->cycles());
   EXPECT_NE(agent_bits(with.agent()), agent_bits(without.agent()));
+
+  // safety_filter_penalty: the filter's change to the action costs reward, so the run differs.
+  EXPECT_EQ(TrainingFilter::change(Mat<float>::Ones(6, 2), Mat<float>::Ones(6, 2), 1), 0.0);
+  Mat<float> braked = Mat<float>::Ones(6, 2);
+  braked.col(1).setZero();
+  EXPECT_EQ(TrainingFilter::change(Mat<float>::Ones(6, 2), braked, 1), 1.0);
+  EXPECT_EQ(TrainingFilter::change(Mat<float>::Ones(6, 2), braked, 0), 0.0);
+  TrainConfig penalised = c;
+  penalised.safety_filter_penalty = 50.0;
+  Trainer pen(penalised, root + "/penalised", model);
+  pen.run();
+  EXPECT_NE(agent_bits(pen.agent()), agent_bits(with.agent()));
 
   TrainConfig bad = c;
   bad.safety_filter = root + "/missing.json";
@@ -348,6 +359,28 @@ TEST(SacTrainer, DemonstrationsDriveTheWarmupAndAreCloned) {
   // Measured 80 % (16 of 20; AMD EPYC, -march=native), where 80 % was the bound: the same run's
   // actor without demonstrations scores 0 %. 50 % leaves 6 episodes of margin, 10 above zero.
   EXPECT_GE(r.success.mean, 50.0) << "behaviour-cloned scripted servo";
+}
+
+TEST(TrainConfig, SafetyFilterKeysAreChecked) {
+  try {
+    parse_train_config("{\"safety_filter_penalty\": 10}", "cfg.json");
+    ADD_FAILURE();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'safety_filter_penalty': needs the filter in the loop"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(parse_train_config("{\"safety_filter\": 3}", "cfg.json"), std::runtime_error);
+  EXPECT_THROW(parse_train_config("{\"safety_filter\": \"f.json\", \"safety_filter_penalty\": -1}",
+                                  "cfg.json"),
+               std::runtime_error);
+  const TrainConfig c = parse_train_config(
+      "{\"safety_filter\": \"f.json\", \"safety_filter_penalty\": 20}", "cfg.json");
+  EXPECT_EQ(c.safety_filter, "f.json");
+  EXPECT_EQ(c.safety_filter_penalty, 20.0);
+  EXPECT_EQ(parse_train_config(c.to_json(), "again").to_json(), c.to_json());
+  // Without the filter the config's JSON is that of the configs written before the keys.
+  EXPECT_EQ(TrainConfig{}.to_json().find("safety_filter"), std::string::npos);
 }
 
 TEST(TrainConfig, DemonstrationKeysAreChecked) {

@@ -42,6 +42,7 @@ std::string TrainConfig::to_json() const {
   j["perception"] = perception;
   if (!init_from.empty()) j["init_from"] = init_from;
   if (!safety_filter.empty()) j["safety_filter"] = safety_filter;  // (older configs: absent)
+  if (safety_filter_penalty != 0.0) j["safety_filter_penalty"] = safety_filter_penalty;
   j["num_envs"] = num_envs;
   j["total_steps"] = total_steps;
   j["hidden"] = hidden;
@@ -113,6 +114,8 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     } else if (k == "safety_filter") {
       if (!v.is_string()) fail(source, k, "must be the path of a safety filter parameter file");
       c.safety_filter = v.get<std::string>();
+    } else if (k == "safety_filter_penalty") {
+      c.safety_filter_penalty = get_number<double>(v, k, source, 0, 1e6);
     } else if (k == "num_envs") {
       c.num_envs = get_number<int>(v, k, source, 1, 256);
     } else if (k == "total_steps") {
@@ -195,6 +198,8 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     }
   }
   if (c.batch_size > c.buffer_size) fail(source, "batch_size", "must not exceed buffer_size");
+  if (c.safety_filter_penalty > 0 && c.safety_filter.empty())
+    fail(source, "safety_filter_penalty", "needs the filter in the loop: set safety_filter");
   if (c.demo_controller.empty()) {
     for (const auto& [key, value] : {std::pair<const char*, double>{"bc_updates", c.bc_updates},
                                      {"critic_warmup_updates", c.critic_warmup_updates},

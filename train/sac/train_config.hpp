@@ -57,6 +57,10 @@ struct TrainConfig {
   // evaluation. The buffer keeps the actor's action: the filter is part of the environment it
   // learns. Empty = off (the action goes to the environment unchanged).
   std::string safety_filter;
+  // With safety_filter: subtracted from a step's reward per unit of the mean squared change the
+  // filter made to the action (0 when it passed the action through), so that the agent does not
+  // learn to lean on the filter's brakes. 0 = none.
+  double safety_filter_penalty = 0.0;
   long checkpoint_every = 100000;  // environment steps
   long log_every = 5000;           // environment steps between metrics rows
   int threads = 2;                 // environment workers

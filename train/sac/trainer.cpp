@@ -442,7 +442,10 @@ void Trainer::run(const std::function<bool()>& stop) {
     for (int i = 0; i < N; ++i) {
       const bool done = venv_.dones()[i];
       const float* next = done ? venv_.final_observations() + i * D : venv_.observations() + i * D;
-      const float reward = static_cast<float>(config_.reward_scale * venv_.rewards()[i]);
+      double r = venv_.rewards()[i];
+      if (filter_)
+        r -= config_.safety_filter_penalty * TrainingFilter::change(actions, executed, i);
+      const float reward = static_cast<float>(config_.reward_scale * r);
       const bool terminal = done && !venv_.truncations()[i];
       replay_.add(&obs_before[i * D], actions.col(i).data(), reward, next, terminal);
       if (warming_up && !demos_.empty())

@@ -39,6 +39,15 @@ void TrainingFilter::apply(const VecEnv& venv, const Mat<float>& actions, Mat<fl
   }
 }
 
+double TrainingFilter::change(const Mat<float>& actions, const Mat<float>& executed, int i) {
+  double sum = 0.0;
+  for (int j = 0; j < ur5e::kNumJoints; ++j) {
+    const double d = static_cast<double>(executed(j, i)) - static_cast<double>(actions(j, i));
+    sum += d * d;
+  }
+  return sum / ur5e::kNumJoints;
+}
+
 void TrainingFilter::reset(int i) {
   safety_filter_reset(&states_[static_cast<size_t>(i)], config_);
 }

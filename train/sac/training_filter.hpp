@@ -24,6 +24,8 @@ class TrainingFilter {
   // actions: kActionDim x num_envs, the actor's; writes the filtered ones to *executed (same
   // shape), from each environment's current inputs.
   void apply(const VecEnv& venv, const Mat<float>& actions, Mat<float>* executed);
+  // The mean over the joints of (executed - action)^2 of environment i's last apply().
+  static double change(const Mat<float>& actions, const Mat<float>& executed, int i);
   // An episode of environment i ended: its filter starts afresh with the next one.
   void reset(int i);
 
