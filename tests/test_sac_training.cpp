@@ -361,15 +361,20 @@ TEST(SacTrainer, DemonstrationsDriveTheWarmupAndAreCloned) {
   EXPECT_GE(r.success.mean, 50.0) << "behaviour-cloned scripted servo";
 }
 
-TEST(TrainConfig, SafetyFilterKeysAreChecked) {
+// parse_train_config's error message for `json_text` ("accepted" if it parses).
+std::string config_error(const std::string& json_text) {
   try {
-    parse_train_config("{\"safety_filter_penalty\": 10}", "cfg.json");
-    ADD_FAILURE();
+    parse_train_config(json_text, "cfg.json");
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("'safety_filter_penalty': needs the filter in the loop"),
-              std::string::npos)
-        << e.what();
+    return e.what();
   }
+  return "accepted";
+}
+
+TEST(TrainConfig, SafetyFilterKeysAreChecked) {
+  const std::string msg = config_error("{\"safety_filter_penalty\": 10}");
+  EXPECT_NE(msg.find("'safety_filter_penalty': needs the filter in the loop"), std::string::npos)
+      << msg;
   EXPECT_THROW(parse_train_config("{\"safety_filter\": 3}", "cfg.json"), std::runtime_error);
   EXPECT_THROW(parse_train_config("{\"safety_filter\": \"f.json\", \"safety_filter_penalty\": -1}",
                                   "cfg.json"),
@@ -387,14 +392,8 @@ TEST(TrainConfig, DemonstrationKeysAreChecked) {
   EXPECT_THROW(parse_train_config("{\"bc_updates\": 10}", "cfg.json"), std::runtime_error);
   EXPECT_THROW(parse_train_config("{\"bc_weight\": 1}", "cfg.json"), std::runtime_error);
   EXPECT_THROW(parse_train_config("{\"reward_scale\": 0}", "cfg.json"), std::runtime_error);
-  try {
-    parse_train_config("{\"critic_warmup_updates\": 10}", "cfg.json");
-    ADD_FAILURE();
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("'critic_warmup_updates': needs demonstrations"),
-              std::string::npos)
-        << e.what();
-  }
+  const std::string msg = config_error("{\"critic_warmup_updates\": 10}");
+  EXPECT_NE(msg.find("'critic_warmup_updates': needs demonstrations"), std::string::npos) << msg;
   TrainConfig c = parse_train_config("{\"demo_controller\": \"apf:/no/such.json\"}", "cfg.json");
   c.num_envs = 1;
   c.threads = 1;

@@ -286,20 +286,18 @@ inline CrossingPlannerOutput crossing_planner_step(const CrossingPlannerConfig& 
     if (st->plan_len == horizon) consider(Plan{kShifted, horizon - 1, {0, 0, 0, 0, 0, 0}});
     // Prefixes at or beyond the horizon are one plan (the whole horizon): simulated once (a
     // repeat scores the same and cannot win).
+    auto consider_prefixes = [&](PlanKind kind, const int* steps, int n) {
+      bool whole = false;
+      for (int i = 0; i < n; ++i) {
+        if (steps[i] >= horizon && whole) continue;
+        whole = whole || steps[i] >= horizon;
+        consider(Plan{kind, steps[i] < horizon ? steps[i] : horizon, {0, 0, 0, 0, 0, 0}});
+      }
+    };
     const int brakes[kPlannerBrakes] = {2, 5, 10, 20, horizon};
-    bool brake_all = false;
-    for (int k : brakes) {
-      if (k >= horizon && brake_all) continue;
-      brake_all = brake_all || k >= horizon;
-      consider(Plan{kBrake, k < horizon ? k : horizon, {0, 0, 0, 0, 0, 0}});
-    }
+    consider_prefixes(kBrake, brakes, kPlannerBrakes);
     const int retreats[kPlannerRetreats] = {3, 6, 12, 24};
-    bool retreat_all = false;
-    for (int k : retreats) {
-      if (k >= horizon && retreat_all) continue;
-      retreat_all = retreat_all || k >= horizon;
-      consider(Plan{kRetreat, k < horizon ? k : horizon, {0, 0, 0, 0, 0, 0}});
-    }
+    consider_prefixes(kRetreat, retreats, kPlannerRetreats);
     SplitMix64 rng(st->rng);
     for (int i = 0; i < kPlannerEscapes; ++i) {
       Plan p{kEscape, 0, {0, 0, 0, 0, 0, 0}};

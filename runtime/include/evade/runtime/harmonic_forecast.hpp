@@ -353,10 +353,10 @@ inline void eval(const HarmonicFit& f, float t, float out[3]) {
 
 }  // namespace harmonic_forecast_detail
 
-// One cycle: every sample and fit ages by dt; a new measurement (is_new), captured `age` seconds
+// One cycle: every sample and fit ages by dt; a measurement that arrived (is_new), captured `age` s
 // ago, is appended (a non-finite one, or one older than the newest held, is skipped: the caller
 // decides whether a gap means reset) and the models are fitted (see the top of the file).
-// Uniform, fresh sampling (the `ideal` perception): age 0, new every cycle.
+// Uniform, fresh sampling (the `ideal` perception): age 0, one arrival every cycle.
 inline void harmonic_forecast_add(const HarmonicForecastConfig& cfg, HarmonicForecastState* s,
                                   const float centre[3], float dt, float age = 0.0f,
                                   bool is_new = true) {
