@@ -2,7 +2,8 @@
 // as in the paper's set-up. Compare with bench/sac_update_torch.py run in the same session.
 // BM_SacUpdateRoofline: only the update's matrix products, the same shapes, expression forms
 // and counts, on Eigen: the fp32 limit of this CPU for the update (the ratio
-// BM_SacUpdate/1 / BM_SacUpdateRoofline comes from one run; goal <= 1.3).
+// BM_SacUpdate/1 / BM_SacUpdateRoofline comes from one run; goal <= 1.3). BM_SacUpdateBf16: the
+// update with bf16 products (sac/bf16_matmul.hpp).
 #include <benchmark/benchmark.h>
 
 #include <vector>
@@ -17,10 +18,12 @@ using namespace evade;
 using namespace evade::sac;
 
 // state.range(0): threads (the twin critics run in parallel on 2; Eigen's GEMMs stay serial).
-void BM_SacUpdate(benchmark::State& state) {
+// bf16: the products with bf16 inputs on oneDNN (update_precision "bf16").
+void sac_update(benchmark::State& state, bool bf16) {
   Eigen::setNbThreads(1);
   ThreadPool pool(static_cast<int>(state.range(0)));
   SacOptions o;  // obs 20, act 6, hidden 512/256
+  o.bf16_products = bf16;
   Rng rng(1);
   SacAgent<float> agent(o, rng);
   agent.set_pool(&pool);
@@ -40,8 +43,23 @@ void BM_SacUpdate(benchmark::State& state) {
     for (Eigen::Index k = 0; k < e2.size(); ++k) e2.data()[k] = static_cast<float>(rng.normal());
     benchmark::DoNotOptimize(agent.update(batch, e1, e2));
   }
+  if (bf16) state.SetLabel(cpu_has_native_bf16() ? "bf16, native" : "bf16, emulated by oneDNN");
+}
+void BM_SacUpdate(benchmark::State& state) {
+  sac_update(state, false);
 }
 BENCHMARK(BM_SacUpdate)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same update with update_precision "bf16": against BM_SacUpdate in the same run, the bf16
+// path's gain on this CPU (conversions of the fp32 weights and activations included).
+void BM_SacUpdateBf16(benchmark::State& state) {
+  if (!bf16_matmul_built()) {
+    state.SkipWithError("built without oneDNN (libdnnl-dev)");
+    return;
+  }
+  sac_update(state, true);
+}
+BENCHMARK(BM_SacUpdateBf16)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_SacUpdateRoofline(benchmark::State& state) {
   Eigen::setNbThreads(1);

@@ -20,13 +20,15 @@ using namespace evade;
 using namespace evade::sac;
 
 // Point mass in the plane: x' = x + 0.1 a, reward -|x'|, 50-step episodes from x ~ U(-1, 1)^2.
-// A uniform random policy scores about -40 per episode, the optimum about -2.5.
-TEST(SacLearning, SolvesPointMassReaching) {
+// A uniform random policy scores about -40 per episode, the optimum about -2.5. Returns the mean
+// return of the last 40 episodes after 20,000 steps.
+double point_mass_return(bool bf16_products) {
   SacOptions o;
   o.obs_dim = 2;
   o.act_dim = 2;
   o.hidden = {64, 64};
   o.target_entropy = -2;
+  o.bf16_products = bf16_products;
   Rng init(1);
   SacAgent<float> agent(o, init);
   ReplayBuffer buffer(100000, 2, 2);
@@ -81,10 +83,19 @@ TEST(SacLearning, SolvesPointMassReaching) {
       agent.update(batch, e1, e2);
     }
   }
-  std::printf("point mass: mean return of the last 40 episodes %.2f (random policy ~ -40)\n",
-              last_window_mean);
+  std::printf("point mass%s: mean return of the last 40 episodes %.2f (random policy ~ -40)\n",
+              bf16_products ? " (bf16 products)" : "", last_window_mean);
+  return last_window_mean;
+}
+
+TEST(SacLearning, SolvesPointMassReaching) {
   // Measured -3.80 (AMD EPYC, -march=native): margin 6.2 here, and 30 above the random policy.
-  EXPECT_GT(last_window_mean, -10.0);
+  EXPECT_GT(point_mass_return(false), -10.0);
+}
+
+// The same task with the update's products in bf16 (update_precision "bf16"): it still learns.
+TEST(SacLearning, SolvesPointMassReachingWithBf16Products) {
+  EXPECT_GT(point_mass_return(true), -10.0);  // measured -3.82 (AMD EPYC, fp32: -3.80)
 }
 
 TrainConfig tiny_config() {
@@ -186,6 +197,22 @@ void expect_resumed_run_equals_uninterrupted(const TrainConfig& c, const std::st
 
 TEST(SacTrainer, KilledAndResumedRunEqualsUninterruptedRun) {
   expect_resumed_run_equals_uninterrupted(tiny_config(), testing::TempDir() + "/evade_resume_test");
+}
+
+// bf16 products through the trainer: the checkpoint holds only fp32 state, so a resumed bf16
+// run is the uninterrupted one bit for bit too, and it is not the fp32 run.
+TEST(SacTrainer, KilledAndResumedBf16RunEqualsUninterruptedRun) {
+  TrainConfig c = tiny_config();
+  c.update_precision = "bf16";
+  const std::string root = testing::TempDir() + "/evade_resume_bf16_test";
+  expect_resumed_run_equals_uninterrupted(c, root);
+  Trainer fp32(tiny_config(), root + "/fp32", SimModel::load());
+  fp32.run();
+  Trainer bf16(c, root + "/bf16", SimModel::load());
+  bf16.run();
+  EXPECT_TRUE(bf16.agent().q1.bf16());
+  EXPECT_FALSE(fp32.agent().q1.bf16());
+  EXPECT_NE(agent_bits(fp32.agent()), agent_bits(bf16.agent()));
 }
 
 // safety_filter: the planning filter between the actor and the environment. It acts (the
@@ -386,6 +413,23 @@ TEST(TrainConfig, SafetyFilterKeysAreChecked) {
   EXPECT_EQ(parse_train_config(c.to_json(), "again").to_json(), c.to_json());
   // Without the filter the config's JSON is that of the configs written before the keys.
   EXPECT_EQ(TrainConfig{}.to_json().find("safety_filter"), std::string::npos);
+}
+
+TEST(TrainConfig, UpdatePrecisionIsChecked) {
+  EXPECT_EQ(parse_train_config("{}", "cfg.json").update_precision, "fp32");
+  for (const char* p : {"fp32", "bf16", "auto"}) {
+    const TrainConfig c =
+        parse_train_config(std::string("{\"update_precision\": \"") + p + "\"}", "cfg.json");
+    EXPECT_EQ(c.update_precision, p);
+    EXPECT_EQ(parse_train_config(c.to_json(), "round trip").update_precision, p);
+  }
+  EXPECT_EQ(parse_train_config("{}", "cfg.json").to_json().find("update_precision"),
+            std::string::npos);  // an fp32 run's config.json is the same as before the key
+  const std::string e = config_error("{\"update_precision\": \"fp16\"}");
+  EXPECT_NE(e.find("cfg.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("'update_precision'"), std::string::npos) << e;
+  EXPECT_NE(e.find("\"fp16\""), std::string::npos) << e;
+  EXPECT_NE(config_error("{\"update_precision\": 16}").find("update_precision"), std::string::npos);
 }
 
 TEST(TrainConfig, DemonstrationKeysAreChecked) {

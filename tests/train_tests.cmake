@@ -12,6 +12,10 @@ evade_add_test(test_sac
 evade_add_test(test_sac_training
   SOURCES test_sac_training.cpp
   LIBS evade::train)
+# The update's bf16 products (update_precision "bf16", issue 18 item 4).
+evade_add_test(test_sac_bf16
+  SOURCES test_sac_bf16.cpp
+  LIBS evade::train)
 # The commit stamp in exported models follows the source tree (re-stamped at build, not configure).
 add_test(NAME build_info_is_current
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DHEADER=${EVADE_BUILD_INFO_HEADER}

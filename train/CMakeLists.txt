@@ -41,6 +41,7 @@ add_library(evade_train STATIC
   sac/sac_checkpoint.cpp
   sac/trainer.cpp
   sac/training_filter.cpp
+  sac/bf16_matmul.cpp
 )
 add_library(evade::train ALIAS evade_train)
 # Headers sit beside their sources, included by concern: "sim/reach_env.hpp", "sac/trainer.hpp".
@@ -48,6 +49,17 @@ target_include_directories(evade_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(evade_train PUBLIC evade::runtime evade::model_file evade::codegen mujoco::mujoco Eigen3::Eigen
                                           nlohmann_json::nlohmann_json)
 target_link_libraries(evade_train PRIVATE Ceres::ceres)  # APF fit (apf/apf_fit.cpp) only
+# The update's bf16 products (sac/bf16_matmul.cpp, update_precision "bf16"/"auto") on Debian's
+# oneDNN (libdnnl-dev, scripts/setup.sh installs it); without it the trainer is fp32 only.
+find_library(EVADE_DNNL_LIBRARY dnnl)
+find_path(EVADE_DNNL_INCLUDE oneapi/dnnl/dnnl.hpp)
+if(EVADE_DNNL_LIBRARY AND EVADE_DNNL_INCLUDE)
+  set_source_files_properties(sac/bf16_matmul.cpp PROPERTIES COMPILE_DEFINITIONS EVADE_HAVE_DNNL)
+  target_include_directories(evade_train SYSTEM PRIVATE ${EVADE_DNNL_INCLUDE})
+  target_link_libraries(evade_train PRIVATE ${EVADE_DNNL_LIBRARY} OpenMP::OpenMP_CXX)
+else()
+  message(STATUS "train: no oneDNN (libdnnl-dev): update_precision bf16 unavailable")
+endif()
 # The exported model records the commit it was trained from: a header re-stamped at every build
 # (rewritten only when the commit changes), so it cannot go stale between configure runs.
 # Link evade_build_info to include "evade/build_info.hpp".

@@ -3,14 +3,18 @@
 // Activations are [features x batch] column-major matrices, so every layer is one GEMM
 // (W [out x in] * X [in x batch]). Templated on the scalar: float for training, double for the
 // gradient tests. Initialisation follows PyTorch's nn.Linear default (U(-1/sqrt(in), 1/sqrt(in))
-// for weights and biases), as SB3's SAC uses.
+// for weights and biases), as SB3's SAC uses. A float network can do its products in bf16
+// (set_bf16, bf16_matmul.hpp); without it they are Eigen's fp32 GEMMs.
 #pragma once
 
 #include <Eigen/Core>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
+#include "sac/bf16_matmul.hpp"
 #include "sim/rng.hpp"
 
 namespace evade::sac {
@@ -26,6 +30,25 @@ struct Linear {
   Vec<S> b;   // [out]
   Mat<S> gW;  // gradients, same shapes
   Vec<S> gb;
+};
+
+// A network's Bf16Matmul, or none (fp32). A copy of a network gets its own (the scratch is per
+// network, and copies such as the target critics run on other threads).
+class Bf16Slot {
+ public:
+  Bf16Slot() = default;
+  Bf16Slot(const Bf16Slot& o) : p_(o.p_ ? std::make_unique<Bf16Matmul>() : nullptr) {}
+  Bf16Slot& operator=(const Bf16Slot& o) {
+    if (this != &o) p_ = o.p_ ? std::make_unique<Bf16Matmul>() : nullptr;
+    return *this;
+  }
+  Bf16Slot(Bf16Slot&&) = default;
+  Bf16Slot& operator=(Bf16Slot&&) = default;
+  void set(bool on) { p_ = on ? std::make_unique<Bf16Matmul>() : nullptr; }
+  Bf16Matmul* get() const { return p_.get(); }
+
+ private:
+  std::unique_ptr<Bf16Matmul> p_;
 };
 
 template <class S>
@@ -57,6 +80,14 @@ class Mlp {
     }
   }
 
+  // Products in bf16 from now on (true) or in Eigen's fp32 (false); float networks only.
+  void set_bf16(bool on) {
+    if (on && !std::is_same<S, float>::value)
+      throw std::invalid_argument("Mlp::set_bf16: bf16 products are for float networks");
+    bf16_.set(on);
+  }
+  bool bf16() const { return bf16_.get() != nullptr; }
+
   int in_dim() const { return static_cast<int>(layers.front().W.cols()); }
   int out_dim() const { return static_cast<int>(layers.back().W.rows()); }
 
@@ -66,7 +97,7 @@ class Mlp {
     for (size_t i = 0; i < layers.size(); ++i) {
       inputs_[i] = x;
       Mat<S>& y = outputs_[i];
-      y.noalias() = layers[i].W * *x;
+      product(layers[i].W, false, *x, false, &y);
       y.colwise() += layers[i].b;
       if (relu(i)) y = y.cwiseMax(S(0));
       x = &y;
@@ -81,12 +112,12 @@ class Mlp {
     for (size_t i = layers.size(); i-- > 0;) {
       if (relu(i)) delta_ = (outputs_[i].array() > S(0)).select(delta_, S(0));
       if (weight_grads) {
-        layers[i].gW.noalias() = delta_ * inputs_[i]->transpose();
+        product(delta_, false, *inputs_[i], true, &layers[i].gW);
         layers[i].gb = delta_.rowwise().sum();
       }
       if (i > 0 || dX) {
         Mat<S>& next = i > 0 ? scratch_ : *dX;
-        next.noalias() = layers[i].W.transpose() * delta_;
+        product(layers[i].W, true, delta_, false, &next);
         if (i > 0) delta_.swap(scratch_);
       }
     }
@@ -96,10 +127,32 @@ class Mlp {
 
  private:
   bool relu(size_t i) const { return i + 1 < layers.size() || relu_on_last_; }
+
+  // *c = op(a) op(b) in the passes' three forms a b, a b^T, a^T b: Eigen's GEMM, or the bf16
+  // products.
+  void product(const Mat<S>& a, bool ta, const Mat<S>& b, bool tb, Mat<S>* c) {
+    if constexpr (std::is_same<S, float>::value) {
+      if (Bf16Matmul* m = bf16_.get()) {
+        const Eigen::Index rows = ta ? a.cols() : a.rows(), inner = ta ? a.rows() : a.cols();
+        const Eigen::Index cols = tb ? b.rows() : b.cols();
+        c->resize(rows, cols);
+        m->multiply(a.data(), ta, b.data(), tb, static_cast<int>(rows), static_cast<int>(cols),
+                    static_cast<int>(inner), c->data());
+        return;
+      }
+    }
+    if (ta)
+      c->noalias() = a.transpose() * b;
+    else if (tb)
+      c->noalias() = a * b.transpose();
+    else
+      c->noalias() = a * b;
+  }
   bool relu_on_last_ = false;
   std::vector<const Mat<S>*> inputs_;
   std::vector<Mat<S>> outputs_;
   Mat<S> delta_, scratch_;
+  Bf16Slot bf16_;
 };
 
 // Polyak averaging target <- tau * source + (1 - tau) * target.

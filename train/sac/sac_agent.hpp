@@ -10,6 +10,8 @@
 //    gradients (they are never used), which saves two GEMMs per critic layer.
 //  * with a thread pool (set_pool), the two critics' passes run on two threads: they are
 //    independent, so the result is the same bits as on one thread.
+//  * with options.bf16_products every network's products take bf16 inputs (fp32 sums, fp32
+//    master weights and Adam; bf16_matmul.hpp), about twice as fast where the CPU has native bf16.
 #pragma once
 
 #include <algorithm>
@@ -39,6 +41,9 @@ struct SacOptions {
   // value min Q'(s', a') is clipped at the soft value's bound max_return + alpha act_dim ln(2) /
   // (1 - gamma): a tanh-squashed policy's entropy is at most the uniform distribution's.
   double max_return = std::numeric_limits<double>::infinity();
+  // Every network's products with bf16 inputs and fp32 sums (bf16_matmul.hpp; float agents
+  // only): weights, gradients and Adam stay fp32. false = Eigen's fp32 GEMMs.
+  bool bf16_products = false;
 };
 
 // A training batch, one sample per column.
@@ -88,7 +93,8 @@ class SacAgent {
     actor_head.init_pytorch_default(init_rng);
     q1.init_pytorch_default(init_rng);
     q2.init_pytorch_default(init_rng);
-    q1_target = q1;
+    for (Mlp<S>* m : {&actor_latent, &actor_head, &q1, &q2}) m->set_bf16(o.bf16_products);
+    q1_target = q1;  // copies get their own bf16 products
     q2_target = q2;
     AdamOptions a;
     a.lr = o.lr;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "evade/runtime/benchmark_spec.hpp"
+#include "sac/bf16_matmul.hpp"
 
 namespace evade::sac {
 
@@ -70,6 +71,7 @@ std::string TrainConfig::to_json() const {
   j["log_every"] = log_every;
   j["threads"] = threads;
   j["gemm_threads"] = gemm_threads;
+  if (update_precision != "fp32") j["update_precision"] = update_precision;  // (older: absent)
   return j.dump(1);
 }
 
@@ -191,6 +193,12 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
       c.threads = get_number<int>(v, k, source, 1, 64);
     } else if (k == "gemm_threads") {
       c.gemm_threads = get_number<int>(v, k, source, 1, 64);
+    } else if (k == "update_precision") {
+      if (!v.is_string() || !(v == "fp32" || v == "bf16" || v == "auto"))
+        fail(source, k, "must be \"fp32\", \"bf16\" or \"auto\", got " + v.dump());
+      c.update_precision = v.get<std::string>();
+      if (c.update_precision == "bf16" && !bf16_matmul_built())
+        fail(source, k, "\"bf16\" needs oneDNN, and this build has none (libdnnl-dev)");
     } else if (k == "comment") {
       // free text, ignored
     } else {

@@ -65,6 +65,10 @@ struct TrainConfig {
   long log_every = 5000;           // environment steps between metrics rows
   int threads = 2;                 // environment workers
   int gemm_threads = 1;            // OpenMP threads for Eigen's GEMMs in the update (1 = serial)
+  // The update's matrix products: "fp32" (Eigen), "bf16" (bf16 inputs, fp32 sums and master
+  // weights, on oneDNN: sac/bf16_matmul.hpp) or "auto" (bf16 where the CPU has native bf16,
+  // AVX512-BF16 or AMX, else fp32; the run's log says which).
+  std::string update_precision = "fp32";
 
   std::string to_json() const;
 };

@@ -59,6 +59,8 @@ SacOptions sac_options(const TrainConfig& c) {
   o.target_entropy = c.target_entropy;
   o.init_log_alpha = c.init_log_alpha;
   if (c.clip_q_targets) o.max_return = c.reward_scale * max_discounted_return(c.reward, c.gamma);
+  o.bf16_products = c.update_precision == "bf16" ||
+                    (c.update_precision == "auto" && bf16_matmul_built() && cpu_has_native_bf16());
   return o;
 }
 
@@ -100,6 +102,13 @@ Trainer::Trainer(TrainConfig config, std::string run_dir, std::shared_ptr<const 
     std::fprintf(stderr, "[%s] bootstrap values clipped at the return bound %.4g\n",
                  config_.name.c_str(), agent_.options.max_return);
   Eigen::setNbThreads(config_.gemm_threads);
+  if (config_.update_precision != "fp32")
+    std::fprintf(stderr, "[%s] update products: %s (update_precision \"%s\"%s)\n",
+                 config_.name.c_str(), agent_.options.bf16_products ? "bf16" : "fp32",
+                 config_.update_precision.c_str(),
+                 agent_.options.bf16_products && !cpu_has_native_bf16()
+                     ? "; this CPU has no native bf16: oneDNN emulates it, slower than fp32"
+                     : (agent_.options.bf16_products ? "" : "; this CPU has no native bf16"));
   std::filesystem::create_directories(run_dir_);
   const std::string cfg = config_.to_json() + "\n";
   write_atomic(run_dir_ + "/config.json", cfg.data(), cfg.size());
