@@ -2,12 +2,16 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "evade/build_info.hpp"
 #include "evade/runtime/kinematics.hpp"
 #include "evade_cli_test_util.hpp"
+#include "sac/bf16_matmul.hpp"
 
 namespace {
 
@@ -95,6 +99,30 @@ TEST(CliEval, BadInputExitsNonZeroWithMessage) {
     EXPECT_NE(r.status, 0) << c.args;
     EXPECT_NE(r.out.find(c.message), std::string::npos) << c.args << " -> " << r.out;
   }
+}
+
+// update_precision "bf16" where oneDNN has no bf16 matmul (here oneDNN held to AVX2 by its
+// DNNL_MAX_CPU_ISA, as on a CPU without AVX-512) is refused before the run directory exists,
+// with the way out in the message.
+TEST(CliTrain, Bf16WithoutABf16MatmulIsRefusedBeforeTheRunStarts) {
+  const std::string dir = testing::TempDir() + "/evade_bf16_refused";
+  const std::string cfg = dir + ".json";
+  std::filesystem::remove_all(dir);
+  {
+    std::ofstream f(cfg);
+    f << R"({"name": "bf16", "num_envs": 2, "total_steps": 400, "hidden": [16, 16],
+             "buffer_size": 1000, "learning_starts": 100, "batch_size": 32, "threads": 1,
+             "update_precision": "bf16"})";
+  }
+  setenv("DNNL_MAX_CPU_ISA", "AVX2", 1);  // the child inherits it
+  const CommandResult r = run("train --config " + cfg + " --out " + dir);
+  unsetenv("DNNL_MAX_CPU_ISA");
+  EXPECT_EQ(r.status, 2) << r.out;
+  const char* message = evade::sac::bf16_matmul_built() ? "oneDNN has no bf16 matmul on this CPU"
+                                                        : "needs oneDNN, and this build has none";
+  EXPECT_NE(r.out.find(message), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("update_precision"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir));
 }
 
 TEST(CliFitApf, BadWarmStartsExitNonZeroWithMessageAndNoFile) {

@@ -62,7 +62,18 @@ struct Bf16Matmul::Impl {
   }
 };
 
-Bf16Matmul::Bf16Matmul() : impl_(std::make_unique<Impl>()) {}
+Bf16Matmul::Bf16Matmul() : impl_(std::make_unique<Impl>()) {
+  // oneDNN has bf16 matmuls only on CPUs with AVX-512 (natively with AVX512-BF16 or AMX,
+  // emulated on plain AVX-512): refuse here, when the trainer starts, not at its first update.
+  try {
+    impl_->product(1, 1, 1, false, false);
+  } catch (const dnnl::error& e) {
+    throw std::runtime_error(std::string("bf16 products: oneDNN has no bf16 matmul on this CPU "
+                                         "(it needs AVX-512; use update_precision \"fp32\" or "
+                                         "\"auto\"): ") +
+                             e.what());
+  }
+}
 Bf16Matmul::~Bf16Matmul() = default;
 
 void Bf16Matmul::multiply(const float* a, bool transpose_a, const float* b, bool transpose_b, int m,
