@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 namespace evade {
@@ -183,6 +184,68 @@ TEST(CrossingPlanner, OutputsDoNotDependOnLeftoverScratch) {
     }
   }
   EXPECT_EQ(std::memcmp(outs[0], outs[1], sizeof outs[0]), 0);
+}
+
+// The box check on the segments' ends gives the answer of checking forward_kinematics' points,
+// on random poses that leave the box often, put some points just across a face, or are NaN.
+TEST(CrossingPlanner, TheBoxCheckOnSegmentEndsAnswersAsThePointsDo) {
+  uint64_t state = 99;
+  auto uniform = [&state] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<float>(state >> 40) * (1.0f / 16777216.0f);
+  };
+  int inside = 0, outside = 0, near_face = 0;
+  for (int n = 0; n < 200000; ++n) {
+    float q[kJ];
+    for (float& v : q) v = 6.4f * uniform() - 3.2f;
+    if (n % 1000 == 7) q[n % kJ] = std::nanf("");
+    FkResult<float> fk;
+    forward_kinematics(q, &fk);
+    Segment<float> seg[ur5e::kNumCapsules];
+    capsule_segments(fk.frame, seg);
+    bool points_inside = true;
+    float closest_face = 1e9f;
+    for (const Vec3<float>& p : fk.points) {
+      points_inside = points_inside && crossing_planner_detail::inside_box(p, 0.0f);
+      const float c[3] = {p.x, p.y, p.z};
+      for (int a = 0; a < 3; ++a) {
+        closest_face =
+            std::fmin(closest_face, std::fabs(c[a] - static_cast<float>(spec::kBoundaryLo[a])));
+        closest_face =
+            std::fmin(closest_face, std::fabs(c[a] - static_cast<float>(spec::kBoundaryHi[a])));
+      }
+    }
+    ASSERT_EQ(crossing_planner_detail::reference_points_inside_box(fk.frame, seg), points_inside)
+        << n;
+    (points_inside ? inside : outside) += 1;
+    near_face += closest_face < 1e-4f;
+  }
+  EXPECT_GT(inside, 20000);
+  EXPECT_GT(outside, 20000);
+  EXPECT_GT(near_face, 20);  // within the check's 0.1 mm inset of a face: the points decide
+}
+
+// Every reference point lies on the segment of the capsule ur5e::kReferencePointCapsule names
+// (the flange: frame 6's origin), at any angles.
+TEST(CrossingPlanner, EachReferencePointLiesOnItsCapsuleSegment) {
+  uint64_t state = 5;
+  for (int n = 0; n < 1000; ++n) {
+    double q[kJ];
+    for (double& v : q) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      v = (static_cast<double>(state >> 11) / 9007199254740992.0 * 2.0 - 1.0) * ur5e::kPi;
+    }
+    FkResult<double> fk;
+    forward_kinematics(q, &fk);
+    Segment<double> seg[ur5e::kNumCapsules];
+    capsule_segments(fk.frame, seg);
+    for (int k = 0; k < ur5e::kNumReferencePoints; ++k) {
+      const int c = ur5e::kReferencePointCapsule[k];
+      const double d = c < 0 ? std::sqrt(norm_squared(fk.points[k] - fk.frame[kJ].p))
+                             : point_segment_distance(fk.points[k], seg[c].a, seg[c].b);
+      ASSERT_LT(d, 1e-12) << ur5e::kReferencePoints[k].name;
+    }
+  }
 }
 
 }  // namespace

@@ -214,6 +214,59 @@ TEST(Geometry, PairsThatCannotMeetStayApartAtRandomAngles) {
   EXPECT_GT(closest, 0.01);  // measured 0.0147 m (wrist 1 - wrist 3)
 }
 
+// The proof of ur5e::kSelfPairMinClearance. A pair's distance depends only on the joints between
+// its two links (joint k turns links k+1.. about frame k's z axis), 2-pi periodic in each: a grid
+// over those joints, the others at 0. Between grid nodes a joint moves at most h/2, which moves
+// the far capsule's points by at most h/2 times their distance from that joint's axis (largest
+// at a segment end; taken over the grid, 10 % added for the cells between nodes), so the pair's
+// distance anywhere is at least the grid's minimum less those terms. In double: the float
+// clearances differ by ~1e-6 m, well inside the bounds' slack.
+TEST(Geometry, SelfPairMinimumClearancesHoldAtEveryAngle) {
+  int proved = 0;
+  for (int p = 0; p < ur5e::kNumSelfCollisionPairs; ++p) {
+    const double bound = ur5e::kSelfPairMinClearance[p];
+    if (!(bound > 0.0)) continue;
+    const int ci = ur5e::kSelfCollisionPairs[p][0], cj = ur5e::kSelfCollisionPairs[p][1];
+    const int first = ur5e::kCapsules[ci].link, last = ur5e::kCapsules[cj].link;  // joints
+    const int m = last - first;                                                   // [first, last)
+    ASSERT_GE(m, 2);
+    ASSERT_LE(m, 3);
+    const int n = m == 2 ? 1024 : 128;  // nodes per joint
+    const double h = 2.0 * ur5e::kPi / n;
+    double d_min = 1e9, lever[3] = {0, 0, 0};
+    int nodes = 1;
+    for (int k = 0; k < m; ++k) nodes *= n;
+    for (int g = 0; g < nodes; ++g) {
+      double q[ur5e::kNumJoints] = {0, 0, 0, 0, 0, 0};
+      for (int k = 0, rest = g; k < m; ++k, rest /= n) q[first + k] = -ur5e::kPi + h * (rest % n);
+      evade::Frame<double> frame[ur5e::kNumLinks];
+      evade::link_frames(q, frame);
+      evade::Segment<double> seg[ur5e::kNumCapsules];
+      evade::capsule_segments(frame, seg);
+      d_min = std::fmin(d_min, evade::capsule_pair_distance(seg, p));
+      for (int k = 0; k < m; ++k) {
+        const evade::Frame<double>& joint = frame[first + k];
+        for (const Vec3<double>& end : {seg[cj].a, seg[cj].b}) {
+          const Vec3<double> r = end - joint.p, axis = evade::axis(joint, 2);
+          lever[k] =
+              std::fmax(lever[k], std::sqrt(evade::norm_squared(r - evade::dot(r, axis) * axis)));
+        }
+      }
+    }
+    double spare = 0.0;
+    for (int k = 0; k < m; ++k) spare += 1.1 * lever[k] * (0.5 * h);
+    EXPECT_GE(d_min - spare, bound) << ur5e::kCapsules[ci].name << " - " << ur5e::kCapsules[cj].name
+                                    << ": grid minimum " << d_min << " m, spare " << spare << " m";
+    std::printf("%s - %s: grid minimum %.4f m, less %.4f m between nodes >= bound %.3f m\n",
+                ur5e::kCapsules[ci].name, ur5e::kCapsules[cj].name, d_min, spare, bound);
+    ++proved;
+  }
+  EXPECT_EQ(proved, 5);
+  // Base - upper arm by the plane argument of ur5e.hpp as well.
+  EXPECT_GE(0.138 - ur5e::kCapsules[0].radius - ur5e::kCapsules[2].radius,
+            ur5e::kSelfPairMinClearance[0]);
+}
+
 // The crossing planner's culled clearances: min(exact clearance, limit), bit for bit, on random
 // float poses, obstacles and limits (with many pairs and capsules within the limit, and many
 // beyond it).

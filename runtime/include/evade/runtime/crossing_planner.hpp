@@ -53,6 +53,18 @@ struct CrossingPlannerConfig {
   float self_margin = 0.002f;  // [m] self and floor clearance
 };
 
+// A rollout's state at the start of step t, from which a plan that shares its first t commands
+// (the next longer brake or retreat) goes on instead of simulating them again.
+struct PlannerCheckpoint {
+  int t;    // -1: none (the plan was decided within its first t commands)
+  int buf;  // CrossingPlannerState::work[buf] holds the commands before t
+  float q[ur5e::kNumJoints];
+  float servo[ur5e::kNumJoints];
+  Frame<float> frame[ur5e::kNumLinks];
+  Segment<float> seg[ur5e::kNumCapsules];
+  float violation, min_clear;
+};
+
 // Caller-owned; crossing_planner_reset() before the first cycle.
 struct CrossingPlannerState {
   float plan[kPlannerMaxHorizon][ur5e::kNumJoints];  // the last executed plan's commands
@@ -61,6 +73,7 @@ struct CrossingPlannerState {
   // Scratch of one cycle (here, not on the stack: the firmware's stack budget is 4 KiB): the
   // best plan so far and the candidate being simulated.
   float work[2][kPlannerMaxHorizon][ur5e::kNumJoints];
+  PlannerCheckpoint checkpoint;
 };
 
 inline void crossing_planner_reset(CrossingPlannerState* s, uint64_t seed) {
@@ -72,6 +85,8 @@ inline void crossing_planner_reset(CrossingPlannerState* s, uint64_t seed) {
     }
   s->plan_len = 0;
   s->rng = seed;
+  s->checkpoint = PlannerCheckpoint{};
+  s->checkpoint.t = -1;
 }
 
 struct CrossingPlannerInputs {
@@ -87,7 +102,7 @@ struct CrossingPlannerOutput {
   float qdot[ur5e::kNumJoints];  // the first command of the best plan
   bool acted;                    // a backup plan was chosen (qdot differs from the nominal)
   float score;                   // its score (> 0: it keeps the margins over the horizon)
-  int plans;                     // plans simulated this cycle
+  int plans;  // plans considered this cycle (simulated, or settled by a prefix: see rollout)
 };
 
 namespace crossing_planner_detail {
@@ -114,6 +129,41 @@ struct Plan {
 
 inline float clip(float x, float lo, float hi) {
   return x < lo ? lo : (x > hi ? hi : x);
+}
+
+inline bool inside_box(const Vec3<float>& p, float inset) {
+  return (p.x >= static_cast<float>(spec::kBoundaryLo[0]) + inset &&
+          p.x <= static_cast<float>(spec::kBoundaryHi[0]) - inset) &&
+         (p.y >= static_cast<float>(spec::kBoundaryLo[1]) + inset &&
+          p.y <= static_cast<float>(spec::kBoundaryHi[1]) - inset) &&
+         (p.z >= static_cast<float>(spec::kBoundaryLo[2]) + inset &&
+          p.z <= static_cast<float>(spec::kBoundaryHi[2]) - inset);
+}
+
+constexpr bool carries_reference_point(int capsule) {
+  for (int k = 0; k < ur5e::kNumReferencePoints; ++k)
+    if (ur5e::kReferencePointCapsule[k] == capsule) return true;
+  return false;
+}
+
+// True if every reference point (forward_kinematics' points) is inside the benchmark's box.
+// Each lies on a capsule's segment or is the flange (ur5e::kReferencePointCapsule), and the box
+// is convex, so if those segments' ends and the flange are inside with 0.1 mm to spare (for the
+// rounding between a point and its segment's ends) so are the points; only if not are the points
+// themselves computed, as forward_kinematics does. The same answer as checking the points.
+inline bool reference_points_inside_box(const Frame<float> frame[ur5e::kNumLinks],
+                                        const Segment<float> seg[ur5e::kNumCapsules]) {
+  constexpr float kInset = 1e-4f;
+  bool ends_inside = inside_box(frame[ur5e::kNumJoints].p, kInset);
+  for (int k = 0; k < ur5e::kNumCapsules; ++k)
+    if (carries_reference_point(k))
+      ends_inside = ends_inside && inside_box(seg[k].a, kInset) && inside_box(seg[k].b, kInset);
+  if (ends_inside) return true;
+  for (int k = 0; k < ur5e::kNumReferencePoints; ++k) {
+    const ur5e::ReferencePoint& rp = ur5e::kReferencePoints[k];
+    if (!inside_box(point_on_link(frame, rp.link, rp.p), 0.0f)) return false;
+  }
+  return true;
 }
 
 // Full speed along the gradient of the clearance to `centre` (the closest capsule's point).
@@ -143,27 +193,62 @@ inline void retreat_command(const Frame<float> frame[ur5e::kNumLinks],
 // (a retreat keeps its last direction). `beat` is the best score so far: a margin violation
 // decides as soon as the plan cannot beat it any more (a violated plan scores at most
 // -kViolationScale times its worst violation, and the violation only grows).
+//
+// With `from`, the plan shares its first from->t commands with the plan that saved it, and the
+// rollout goes on from there (the caller has put those commands in `cmds`); with save_at >= 0 it
+// saves its state at the start of step save_at into `save` (save->t = -1 if the plan was decided
+// before). The score is the same as from the measured state wherever it can beat `beat`: the
+// steps before from->t are the same arithmetic on the same inputs, and the one decision that
+// depends on `beat` (a violation) only settles a plan that cannot beat it, while a violation
+// in the shared steps already keeps the plan below `beat` (its score is at most -kViolationScale
+// times it). `from` and `save` may be the same object.
 inline float rollout(const CrossingPlannerConfig& cfg, const CrossingPlannerState& st,
                      const CrossingPlannerInputs& in, int horizon, const Plan& plan, float beat,
-                     float cmds[kPlannerMaxHorizon][ur5e::kNumJoints]) {
+                     float cmds[kPlannerMaxHorizon][ur5e::kNumJoints],
+                     const PlannerCheckpoint* from, int save_at, PlannerCheckpoint* save) {
   constexpr int kJ = ur5e::kNumJoints;
   const float sub_dt = cfg.dt / static_cast<float>(cfg.substeps);
   const float max_delta = cfg.max_accel * sub_dt;
   const Vec3<float> target{in.target[0], in.target[1], in.target[2]};
   float q[kJ], servo[kJ];
-  for (int j = 0; j < kJ; ++j) {
-    q[j] = in.q[j];
-    servo[j] = in.velocity[j];
-  }
-  FkResult<float> fk;
+  Frame<float> frame[ur5e::kNumLinks];
   Segment<float> seg[ur5e::kNumCapsules];
-  // The retreat needs the pose the step starts from: the measured one, then each step's.
-  forward_kinematics(q, &fk);
-  capsule_segments(fk.frame, seg);
   float violation = 0.0f, min_clear = 1e9f;
+  int t0 = 0;
+  if (from) {
+    t0 = from->t;
+    for (int j = 0; j < kJ; ++j) {
+      q[j] = from->q[j];
+      servo[j] = from->servo[j];
+    }
+    for (int l = 0; l < ur5e::kNumLinks; ++l) frame[l] = from->frame[l];
+    for (int k = 0; k < ur5e::kNumCapsules; ++k) seg[k] = from->seg[k];
+    violation = from->violation;
+    min_clear = from->min_clear;
+  } else {
+    for (int j = 0; j < kJ; ++j) {
+      q[j] = in.q[j];
+      servo[j] = in.velocity[j];
+    }
+    // The retreat needs the pose the step starts from: the measured one, then each step's.
+    link_frames(q, frame);
+    capsule_segments(frame, seg);
+  }
+  if (save_at >= 0) save->t = -1;
   float score = kContactTier;  // horizon 0: never changed
   bool decided = false;
-  for (int t = 0; t < horizon; ++t) {
+  for (int t = t0; t < horizon; ++t) {
+    if (t == save_at && !decided) {
+      save->t = t;
+      for (int j = 0; j < kJ; ++j) {
+        save->q[j] = q[j];
+        save->servo[j] = servo[j];
+      }
+      for (int l = 0; l < ur5e::kNumLinks; ++l) save->frame[l] = frame[l];
+      for (int k = 0; k < ur5e::kNumCapsules; ++k) save->seg[k] = seg[k];
+      save->violation = violation;
+      save->min_clear = min_clear;
+    }
     float* u = cmds[t];
     const bool prefix = plan.kind != kHold && t < plan.steps;
     for (int j = 0; j < kJ; ++j) u[j] = in.nominal[j];
@@ -178,7 +263,7 @@ inline float rollout(const CrossingPlannerConfig& cfg, const CrossingPlannerStat
           for (int j = 0; j < kJ; ++j) u[j] = 0.0f;
           break;
         case kRetreat:
-          retreat_command(fk.frame, seg, in.centres[t], in.obstacle_radius, cfg.max_speed, u);
+          retreat_command(frame, seg, in.centres[t], in.obstacle_radius, cfg.max_speed, u);
           break;
         case kEscape:
           for (int j = 0; j < kJ; ++j) u[j] = plan.direction[j];
@@ -195,8 +280,8 @@ inline float rollout(const CrossingPlannerConfig& cfg, const CrossingPlannerStat
         q[j] = q[j] + servo[j] * sub_dt;
       }
     }
-    forward_kinematics(q, &fk);
-    capsule_segments(fk.frame, seg);
+    link_frames(q, frame);
+    capsule_segments(frame, seg);
     // The clearances matter only below the margins and the clearance bonus's cap: capsules
     // and pairs farther apart are skipped (the score is the same bit for bit).
     const float margin = cfg.margin + cfg.margin_growth * (static_cast<float>(t + 1) * cfg.dt);
@@ -222,18 +307,12 @@ inline float rollout(const CrossingPlannerConfig& cfg, const CrossingPlannerStat
     for (int j = 0; j < kJ; ++j)
       outside = outside || !(q[j] >= static_cast<float>(ur5e::kJointLower[j]) + kJointMargin &&
                              q[j] <= static_cast<float>(ur5e::kJointUpper[j]) - kJointMargin);
-    for (int k = 0; k < ur5e::kNumReferencePoints; ++k) {
-      const float p[3] = {fk.points[k].x, fk.points[k].y, fk.points[k].z};
-      for (int a = 0; a < 3; ++a)
-        outside = outside || !(p[a] >= static_cast<float>(spec::kBoundaryLo[a]) &&
-                               p[a] <= static_cast<float>(spec::kBoundaryHi[a]));
-    }
-    if (outside) {
+    if (outside || !reference_points_inside_box(frame, seg)) {
       score = kBoundaryScore;
       decided = true;
       continue;
     }
-    const float d = std::sqrt(norm_squared(fk.frame[kJ].p - target));
+    const float d = std::sqrt(norm_squared(frame[kJ].p - target));
     const bool success = d <= static_cast<float>(spec::kSuccessDistance) - kSuccessSlack;
     const float bonus = kClearanceWeight * (min_clear < kClearanceCap ? min_clear : kClearanceCap);
     if (violation > 0.0f && (success || t == horizon - 1 || -kViolationScale * violation <= beat)) {
@@ -270,28 +349,48 @@ inline CrossingPlannerOutput crossing_planner_step(const CrossingPlannerConfig& 
   out.plans = 1;
   int best_buf = 0;  // st->work[best_buf]: the best plan's commands; the other: the candidate's
   Plan plan{kHold, 0, {0, 0, 0, 0, 0, 0}};
-  float best =
-      rollout(cfg, *st, in, horizon, plan, -3.0e38f, st->work[best_buf]);  // nothing to beat
+  float best = rollout(cfg, *st, in, horizon, plan, -3.0e38f, st->work[best_buf], nullptr, -1,
+                       nullptr);  // nothing to beat
   bool backup = false;
   if (!(best > 0.0f)) {
-    auto consider = [&](const Plan& p) {
+    // Simulates plan p (going on from `from` if given, saving its state at save_at) into the
+    // candidate buffer; it becomes the best if it scores higher.
+    auto consider = [&](const Plan& p, const PlannerCheckpoint* from, int save_at) {
       ++out.plans;
-      const float score = rollout(cfg, *st, in, horizon, p, best, st->work[1 - best_buf]);
+      const int buf = 1 - best_buf;
+      if (from && from->buf != buf)  // the shared commands are in the other buffer
+        for (int t = 0; t < from->t; ++t)
+          for (int j = 0; j < kJ; ++j) st->work[buf][t][j] = st->work[from->buf][t][j];
+      const float score =
+          rollout(cfg, *st, in, horizon, p, best, st->work[buf], from, save_at, &st->checkpoint);
+      if (save_at >= 0) st->checkpoint.buf = buf;
       if (score > best) {
         best = score;
         backup = true;
-        best_buf = 1 - best_buf;
+        best_buf = buf;
       }
     };
-    if (st->plan_len == horizon) consider(Plan{kShifted, horizon - 1, {0, 0, 0, 0, 0, 0}});
-    // Prefixes at or beyond the horizon are one plan (the whole horizon): simulated once (a
-    // repeat scores the same and cannot win).
+    if (st->plan_len == horizon)
+      consider(Plan{kShifted, horizon - 1, {0, 0, 0, 0, 0, 0}}, nullptr, -1);
+    // Brakes and retreats of increasing length: each shares its first commands with the one
+    // before, so it goes on from that one's state; if that one was decided within them, so is
+    // this one, the same way or below the best (see rollout): counted, not simulated. Prefixes at
+    // or beyond the horizon are one plan (the whole horizon): simulated once (a repeat scores the
+    // same and cannot win).
     auto consider_prefixes = [&](PlanKind kind, const int* steps, int n) {
       bool whole = false;
       for (int i = 0; i < n; ++i) {
         if (steps[i] >= horizon && whole) continue;
         whole = whole || steps[i] >= horizon;
-        consider(Plan{kind, steps[i] < horizon ? steps[i] : horizon, {0, 0, 0, 0, 0, 0}});
+        const int k = steps[i] < horizon ? steps[i] : horizon;
+        const Plan p{kind, k, {0, 0, 0, 0, 0, 0}};
+        if (i == 0) {
+          consider(p, nullptr, k);
+        } else if (st->checkpoint.t >= 0) {
+          consider(p, &st->checkpoint, k);
+        } else {
+          ++out.plans;  // settled by the shared prefix
+        }
       }
     };
     const int brakes[kPlannerBrakes] = {2, 5, 10, 20, horizon};
@@ -311,7 +410,7 @@ inline CrossingPlannerOutput crossing_planner_step(const CrossingPlannerConfig& 
         p.direction[j] = m > 0.0f ? (p.direction[j] * cfg.max_speed) / m : 0.0f;
       const int span = horizon / 2 > 1 ? horizon / 2 : 1;
       p.steps = 3 + static_cast<int>(rng.next() % static_cast<uint64_t>(span));
-      consider(p);
+      consider(p, nullptr, -1);
     }
     st->rng = rng.next();
   }

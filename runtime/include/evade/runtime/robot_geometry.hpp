@@ -14,11 +14,53 @@ struct Segment {
   Vec3<T> a, b;
 };
 
+// The capsule constants in float, made at compile time, for the float code's loops: converted
+// from the double definitions there, each would cost a soft-float call on a Cortex-M4F (no
+// double-precision FPU) and an instruction on the M7. The same values, so the same bits.
+struct CapsuleFloatTables {
+  Vec3<float> p0[ur5e::kNumCapsules], p1[ur5e::kNumCapsules];  // in the link's frame
+  float radius[ur5e::kNumCapsules];
+  float bounding_radius[ur5e::kNumCapsules];               // ur5e::capsule_bounding_radius
+  float pair_min_clearance[ur5e::kNumSelfCollisionPairs];  // ur5e::kSelfPairMinClearance
+};
+
+constexpr CapsuleFloatTables make_capsule_float_tables() {
+  CapsuleFloatTables t{};
+  for (int k = 0; k < ur5e::kNumCapsules; ++k) {
+    const ur5e::Capsule& c = ur5e::kCapsules[k];
+    t.p0[k] = {static_cast<float>(c.p0[0]), static_cast<float>(c.p0[1]),
+               static_cast<float>(c.p0[2])};
+    t.p1[k] = {static_cast<float>(c.p1[0]), static_cast<float>(c.p1[1]),
+               static_cast<float>(c.p1[2])};
+    t.radius[k] = static_cast<float>(c.radius);
+    t.bounding_radius[k] = static_cast<float>(ur5e::capsule_bounding_radius(c));
+  }
+  for (int p = 0; p < ur5e::kNumSelfCollisionPairs; ++p)
+    t.pair_min_clearance[p] = static_cast<float>(ur5e::kSelfPairMinClearance[p]);
+  return t;
+}
+
+inline constexpr CapsuleFloatTables kCapsuleFloat = make_capsule_float_tables();
+
+template <class T>
+inline T capsule_radius(int k) {
+  return T(ur5e::kCapsules[k].radius);
+}
+template <>
+inline float capsule_radius<float>(int k) {
+  return kCapsuleFloat.radius[k];
+}
+
 // World segment of capsule k for the given link frames.
 template <class T>
 inline Segment<T> capsule_segment(const Frame<T> frame[ur5e::kNumLinks], int k) {
   const ur5e::Capsule& c = ur5e::kCapsules[k];
   return {point_on_link(frame, c.link, c.p0), point_on_link(frame, c.link, c.p1)};
+}
+template <>
+inline Segment<float> capsule_segment<float>(const Frame<float> frame[ur5e::kNumLinks], int k) {
+  const int link = ur5e::kCapsules[k].link;
+  return {apply(frame[link], kCapsuleFloat.p0[k]), apply(frame[link], kCapsuleFloat.p1[k])};
 }
 
 template <class T>
@@ -31,15 +73,15 @@ inline void capsule_segments(const Frame<T> frame[ur5e::kNumLinks],
 template <class T>
 inline T capsule_sphere_distance(const Segment<T> seg[ur5e::kNumCapsules], int k,
                                  const Vec3<T>& centre, const T& radius) {
-  return point_segment_distance(centre, seg[k].a, seg[k].b) - T(ur5e::kCapsules[k].radius) - radius;
+  return point_segment_distance(centre, seg[k].a, seg[k].b) - capsule_radius<T>(k) - radius;
 }
 
 // Surface distance between the capsules of self-collision pair p.
 template <class T>
 inline T capsule_pair_distance(const Segment<T> seg[ur5e::kNumCapsules], int p) {
   const int i = ur5e::kSelfCollisionPairs[p][0], j = ur5e::kSelfCollisionPairs[p][1];
-  return segment_segment_distance(seg[i].a, seg[i].b, seg[j].a, seg[j].b) -
-         T(ur5e::kCapsules[i].radius) - T(ur5e::kCapsules[j].radius);
+  return segment_segment_distance(seg[i].a, seg[i].b, seg[j].a, seg[j].b) - capsule_radius<T>(i) -
+         capsule_radius<T>(j);
 }
 
 // Smallest surface distance between any capsule and a sphere (centre, radius).
@@ -71,8 +113,8 @@ inline T self_clearance(const Segment<T> seg[ur5e::kNumCapsules], int* closest_p
   return best;
 }
 
-// Bounding spheres of the capsules: centre the segment's midpoint, radius half its L1 length
-// (at least the Euclidean half length, without a square root) plus the capsule's radius.
+// Bounding spheres of the capsules: centre the segment's midpoint, radius
+// ur5e::capsule_bounding_radius (a constant of the rigid link).
 template <class T>
 struct CapsuleBounds {
   Vec3<T> centre[ur5e::kNumCapsules];
@@ -83,11 +125,8 @@ template <class T>
 inline CapsuleBounds<T> capsule_bounds(const Segment<T> seg[ur5e::kNumCapsules]) {
   CapsuleBounds<T> b;
   for (int k = 0; k < ur5e::kNumCapsules; ++k) {
-    const Vec3<T> d = seg[k].b - seg[k].a;
-    const T l1 =
-        ((d.x < T(0) ? -d.x : d.x) + (d.y < T(0) ? -d.y : d.y)) + (d.z < T(0) ? -d.z : d.z);
     b.centre[k] = T(0.5) * (seg[k].a + seg[k].b);
-    b.radius[k] = T(0.5) * l1 + T(ur5e::kCapsules[k].radius);
+    b.radius[k] = T(kCapsuleFloat.bounding_radius[k]);
   }
   return b;
 }
@@ -116,12 +155,14 @@ inline T obstacle_clearance_below(const Segment<T> seg[ur5e::kNumCapsules],
   return best;
 }
 
-// min(self_clearance, limit) for a limit >= 0, the same way.
+// min(self_clearance, limit) for a limit >= 0, the same way; also skipping the pairs that the
+// geometry keeps farther apart than the limit at any angles (ur5e::kSelfPairMinClearance).
 template <class T>
 inline T self_clearance_below(const Segment<T> seg[ur5e::kNumCapsules],
                               const CapsuleBounds<T>& bounds, const T& limit) {
   T best = limit;
   for (int p = 0; p < ur5e::kNumSelfCollisionPairs; ++p) {
+    if (limit < T(kCapsuleFloat.pair_min_clearance[p])) continue;
     const int i = ur5e::kSelfCollisionPairs[p][0], j = ur5e::kSelfCollisionPairs[p][1];
     if (spheres_apart(bounds.centre[i], bounds.radius[i], bounds.centre[j], bounds.radius[j],
                       limit))
@@ -139,7 +180,7 @@ inline T floor_clearance(const Segment<T> seg[ur5e::kNumCapsules], int* closest_
   for (int k = 0; k < ur5e::kNumCapsules; ++k) {
     if (ur5e::kCapsules[k].link == 0) continue;  // the base stands on its pedestal
     const T low = seg[k].a.z < seg[k].b.z ? seg[k].a.z : seg[k].b.z;
-    const T d = low - T(ur5e::kCapsules[k].radius) - T(spec::kFloorZ);
+    const T d = low - capsule_radius<T>(k) - T(spec::kFloorZ);
     if (d < best) {
       best = d;
       if (closest_capsule) *closest_capsule = k;

@@ -88,6 +88,11 @@ constexpr Capsule kCapsules[kNumCapsules] = {
     {"wrist_3", 6, {0.0, 0.0, -0.07}, {0.0, 0.0, -0.005}, 0.040},
 };
 
+// The capsule whose segment carries each reference point (-1: the flange, frame 6's origin).
+// The crossing planner checks the benchmark's box on those segments' ends instead of on the
+// points (tests/test_kinematics.cpp checks that each point lies on its segment).
+constexpr int kReferencePointCapsule[kNumReferencePoints] = {2, 2, 2, 3, 4, 4, 5, 5, 6, -1};
+
 // Capsule pairs checked for self-collision: every pair on non-adjacent links (benchmark v2,
 // item 2; adjacent = joined by one joint). Some can never meet within this geometry (the upper
 // arm tube runs 0.138 m beside the base axis; the wrist housings keep >= 0.014 m apart at any
@@ -100,6 +105,30 @@ constexpr int kSelfCollisionPairs[kNumSelfCollisionPairs][2] = {
     {3, 6}, {3, 7}, {4, 6}, {4, 7},                  // elbow and forearm vs wrist 2, wrist 3
     {5, 7},                                          // wrist 1 vs wrist 3
 };
+
+// A lower bound on each pair's surface distance at any joint angles where the geometry keeps the
+// pair apart, else 0 (the pair can meet). Clearance queries below a limit (the crossing planner's
+// self margin) skip a pair whose bound exceeds the limit. Base - upper arm: the tube runs in a
+// plane 0.138 m from the base axis, so >= 0.138 - 0.060 - 0.055 = 0.023 m; the others, and that
+// one again, are proved by tests/test_kinematics.cpp (a grid over the joints between the two
+// links, the grid's spacing times the lever arm to spare: measured minima 0.1775, 0.1648, 0.0363,
+// 0.0148 m).
+constexpr double kSelfPairMinClearance[kNumSelfCollisionPairs] = {
+    0.018, 0,    0,    0, 0, 0,  // base vs upper arm (0.023 m by the plane), elbow, forearm, wrist
+    0,     0,    0,    0, 0,     // shoulder vs elbow, forearm, wrist
+    0,     0,    0,              // upper arm vs wrist
+    0.15,  0.15, 0.03, 0,        // elbow vs wrist 2, wrist 3; forearm vs wrist 2, wrist 3
+    0.012,                       // wrist 1 vs wrist 3
+};
+
+// The radius of a sphere about capsule k's segment midpoint that holds the whole capsule: half
+// the segment's length (its L1 length in the link's frame, which is at least the Euclidean length
+// and equal to it for these axis-aligned segments) plus the capsule's radius. Rigid, so constant.
+constexpr double capsule_bounding_radius(const Capsule& c) {
+  double l1 = 0.0;
+  for (int a = 0; a < 3; ++a) l1 += c.p1[a] > c.p0[a] ? c.p1[a] - c.p0[a] : c.p0[a] - c.p1[a];
+  return 0.5 * l1 + c.radius;
+}
 
 }  // namespace ur5e
 }  // namespace evade
