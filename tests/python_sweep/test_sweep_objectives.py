@@ -1,10 +1,11 @@
 """The other objectives on one worker and SQLite: time to the threshold with the trainer stopped
 there (stop_at_threshold), and two objectives (success, collision) with the seed as a
-categorical parameter and the report's Pareto front. Workers run as processes; create and
+categorical parameter, the report's Pareto front and the held-out figures (heldout). Workers run as processes; create and
 report in this process (sweep_main), to save interpreter starts."""
 
 import json
 import os
+import subprocess
 
 from conftest import HERE, SOURCE
 
@@ -75,3 +76,34 @@ def test_two_objectives(sweep, sweep_main, tmp_path):
     rep = json.loads(rep_json.read_text())
     assert sorted(rep["best_trials"]) == sorted(t.number for t in study.best_trials)
     assert (tmp_path / "rep.png").read_bytes()[:4] == b"\x89PNG"
+
+    # held-out figures of both trials' best snapshots: the same numbers as `evade eval` by hand
+    held = tmp_path / "heldout.json"
+    r = sweep_main("heldout", "--study", "m", "--storage", db, "--datasets", "1d,combined",
+                   "--seeds", 2, "--episodes", 5, "--threads", 1, "--json", held)
+    assert r.returncode == 0, r.stdout + r.stderr
+    rep = json.loads(held.read_text())
+    assert rep["protocol"] == {"seeds": 2, "episodes": 5, "seed_base": 1000000000}
+    assert sorted(x["trial"] for x in rep["trials"]) == [t.number for t in study.trials]
+    t0 = rep["trials"][0]
+    by_hand = tmp_path / "by_hand.json"
+    e = subprocess.run([os.environ["EVADE_BIN"], "eval", "--controller",
+                        "policy:" + t0["best_snapshot"], "--dataset", "combined", "--seeds", "2",
+                        "--episodes", "5", "--seed-base", "1000000000", "--threads", "1",
+                        "--json", str(by_hand)], capture_output=True, text=True)
+    assert e.returncode == 0, e.stderr
+    s = json.loads(by_hand.read_text())["summary"]
+    assert t0["heldout"]["combined"]["success"] == s["success"]["mean"]
+    assert t0["heldout"]["combined"]["collision"] == s["collision"]["mean"]
+    xs = [x["heldout"]["1d"]["success"] for x in rep["trials"]]
+    assert abs(rep["summary"]["1d"]["success_mean"] - sum(xs) / 2) < 1e-9
+    assert rep["summary"]["1d"]["n"] == 2
+    # bad input: an unknown dataset; a best snapshot that is gone (no file written)
+    r = sweep_main("heldout", "--study", "m", "--storage", db, "--datasets", "1d,4d")
+    assert r.returncode == 2 and "--datasets '1d,4d'" in r.stderr, r.stderr
+    os.rename(t0["best_snapshot"], t0["best_snapshot"] + ".moved")
+    gone = tmp_path / "gone.json"
+    r = sweep_main("heldout", "--study", "m", "--storage", db, "--datasets", "1d", "--seeds", 1,
+                   "--episodes", 1, "--threads", 1, "--json", gone)
+    assert r.returncode == 2 and t0["best_snapshot"] in r.stderr and "not found" in r.stderr
+    assert not gone.exists()

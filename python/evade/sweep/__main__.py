@@ -1,4 +1,4 @@
-"""`python3 -m evade.sweep`: the command line (create, worker, report, slurm).
+"""`python3 -m evade.sweep`: the command line (create, worker, report, heldout, slurm).
 
 Bad input exits 2 with `evade.sweep: error: ...` naming the file, field, URL or study.
 """
@@ -60,6 +60,18 @@ def parse_args(argv):
     _common(r)
     r.add_argument("--plot", default=None, help="write the plots to this PNG file")
     r.add_argument("--json", default=None, help="write the report as JSON to this file")
+
+    h = sub.add_parser("heldout", help="each complete trial's best snapshot on the held-out "
+                                       "evaluation protocol, and the mean +- std over trials")
+    _common(h)
+    h.add_argument("--json", default=None, help="write the figures as JSON to this file")
+    h.add_argument("--datasets", default="1d,2d,3d,combined",
+                   help="comma-separated datasets (default 1d,2d,3d,combined)")
+    h.add_argument("--seeds", type=int, default=10, help="evaluation seeds (default 10)")
+    h.add_argument("--episodes", type=int, default=100, help="episodes per seed (default 100)")
+    h.add_argument("--threads", type=int, default=2, help="evade eval threads (default 2)")
+    h.add_argument("--workdir", default=None, help="override the study's working directory")
+    h.add_argument("--evade", default=None, help="the evade binary (default: $EVADE_BIN, build tree)")
 
     s = sub.add_parser("slurm", help="print an sbatch array script whose tasks are workers")
     _common(s)
@@ -145,6 +157,22 @@ def cmd_report(a):
     return 0
 
 
+def cmd_heldout(a):
+    from .evade_cli import find_evade
+    from .heldout import evaluate_study, format_table, parse_datasets, write_json
+    from .study import open_study
+
+    datasets = parse_datasets(a.datasets)
+    study = open_study(a.study, a.storage)
+    workdir = os.path.abspath(a.workdir or study.user_attrs["workdir"])
+    rep = evaluate_study(study, find_evade(a.evade), datasets, a.seeds, a.episodes, a.threads,
+                         workdir, progress=lambda m: print(f"{PROG}: {m}", file=sys.stderr))
+    print(format_table(rep))
+    if a.json:
+        write_json(rep, a.json)
+    return 0
+
+
 def cmd_slurm(a):
     from .evade_cli import find_evade
     from .slurm import generate
@@ -178,7 +206,7 @@ def main(argv=None):
         pass  # reported by the command that needs it
     try:
         return {"create": cmd_create, "worker": cmd_worker, "report": cmd_report,
-                "slurm": cmd_slurm}[a.command](a)
+                "heldout": cmd_heldout, "slurm": cmd_slurm}[a.command](a)
     except SweepError as e:
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return 2

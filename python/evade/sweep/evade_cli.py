@@ -93,15 +93,22 @@ def check_config(evade, config, cwd=None):
     return json.loads(p.stdout), None
 
 
+def eval_summary(evade, policy, dataset, seeds, episodes, seed_base, threads, cwd=None):
+    """`evade eval --json` of policy (a .safetensors file) on one dataset: (summary, the JSON's
+    benchmark_version)."""
+    with tempfile.TemporaryDirectory(prefix="evade_sweep_eval_") as tmp:
+        out = os.path.join(tmp, "eval.json")
+        run([evade, "eval", "--controller", "policy:" + policy, "--dataset", dataset,
+             "--seeds", str(seeds), "--episodes", str(episodes), "--seed-base", str(seed_base),
+             "--threads", str(threads), "--json", out], f"evaluation of {policy}", cwd=cwd)
+        with open(out) as f:
+            j = json.load(f)
+    return j["summary"], j.get("benchmark_version")
+
+
 def evaluate(evade, policy, validation, threads, cwd=None):
     """(success %, collision %) of policy on the validation seeds of `validation` (a dict with
     dataset, seeds, episodes, seed_base), by `evade eval --json`."""
-    with tempfile.TemporaryDirectory(prefix="evade_sweep_eval_") as tmp:
-        out = os.path.join(tmp, "eval.json")
-        run([evade, "eval", "--controller", "policy:" + policy, "--dataset", validation["dataset"],
-             "--seeds", str(validation["seeds"]), "--episodes", str(validation["episodes"]),
-             "--seed-base", str(validation["seed_base"]), "--threads", str(threads),
-             "--json", out], f"validation of {policy}", cwd=cwd)
-        with open(out) as f:
-            s = json.load(f)["summary"]
+    s, _ = eval_summary(evade, policy, validation["dataset"], validation["seeds"],
+                        validation["episodes"], validation["seed_base"], threads, cwd=cwd)
     return s["success"]["mean"], s["collision"]["mean"]

@@ -17,7 +17,7 @@ _AXIS = {"success": "validation success %", "collision": "validation collision %
          "time_to_threshold": "wall time to the threshold, s"}
 
 
-def _mean_std(xs):
+def mean_std(xs):
     m = sum(xs) / len(xs)
     s = math.sqrt(sum((x - m) ** 2 for x in xs) / (len(xs) - 1)) if len(xs) > 1 else float("nan")
     return m, s
@@ -74,11 +74,11 @@ def collect(study):
             for m in ("success", "collision"):
                 xs = [r[which][m] for r in rs if r[which]]
                 if xs:
-                    g[f"{which}_{m}_mean"], g[f"{which}_{m}_std"] = _mean_std(xs)
+                    g[f"{which}_{m}_mean"], g[f"{which}_{m}_std"] = mean_std(xs)
         times = [r["time_to_threshold_s"] for r in rs if r["time_to_threshold_s"] is not None]
         g["reached_threshold"] = len(times)
         if times:
-            g["time_to_threshold_s_mean"], g["time_to_threshold_s_std"] = _mean_std(times)
+            g["time_to_threshold_s_mean"], g["time_to_threshold_s_std"] = mean_std(times)
         group_rows.append(g)
     group_rows.sort(key=lambda g: -g.get("best_success_mean", 0))
     multi = len(space["objectives"]) > 1
