@@ -90,13 +90,14 @@ constexpr Capsule kCapsules[kNumCapsules] = {
 
 // The capsule whose segment carries each reference point (-1: the flange, frame 6's origin).
 // The crossing planner checks the benchmark's box on those segments' ends instead of on the
-// points (tests/test_kinematics.cpp checks that each point lies on its segment).
+// points (tests/test_crossing_planner.cpp checks that each point lies on its segment).
 constexpr int kReferencePointCapsule[kNumReferencePoints] = {2, 2, 2, 3, 4, 4, 5, 5, 6, -1};
 
 // Capsule pairs checked for self-collision: every pair on non-adjacent links (benchmark v2,
 // item 2; adjacent = joined by one joint). Some can never meet within this geometry (the upper
 // arm tube runs 0.138 m beside the base axis; the wrist housings keep >= 0.014 m apart at any
-// angles, tests/test_kinematics.cpp samples them), and they are checked all the same.
+// angles, tests/test_kinematics.cpp samples them), and self_clearance checks them all the same
+// (the benchmark's contacts); the crossing planner's culled query skips them below their bound.
 constexpr int kNumSelfCollisionPairs = 19;
 constexpr int kSelfCollisionPairs[kNumSelfCollisionPairs][2] = {
     {0, 2}, {0, 3}, {0, 4}, {0, 5}, {0, 6}, {0, 7},  // base vs upper arm, elbow, forearm, wrist
