@@ -270,6 +270,35 @@ TEST(Geometry, SelfPairMinimumClearancesHoldAtEveryAngle) {
 // The crossing planner's culled clearances: min(exact clearance, limit), bit for bit, on random
 // float poses, obstacles and limits (with many pairs and capsules within the limit, and many
 // beyond it).
+// The float segments skip the capsule ends' zero coordinates (robot_geometry.hpp): the same
+// values as the full transform R p + o (compared with ==, so a zero's sign may differ; every
+// other value equal is the same bits), at random angles and at angles that zero a term.
+TEST(Geometry, FloatCapsuleEndsEqualTheFullTransform) {
+  std::mt19937_64 gen(5);
+  std::uniform_real_distribution<float> angle(-6.3f, 6.3f);
+  const float special[] = {0.0f, -0.0f, 1.5707964f, -1.5707964f, 3.1415927f};
+  for (int n = 0; n < 20000; ++n) {
+    float q[ur5e::kNumJoints];
+    for (float& v : q) v = n % 4 == 0 ? special[gen() % 5] : angle(gen);
+    evade::Frame<float> frame[ur5e::kNumLinks];
+    evade::link_frames(q, frame);
+    evade::Segment<float> seg[ur5e::kNumCapsules];
+    evade::capsule_segments(frame, seg);
+    for (int k = 0; k < ur5e::kNumCapsules; ++k) {
+      const evade::Frame<float>& f = frame[ur5e::kCapsules[k].link];
+      const Vec3<float> want[2] = {evade::apply(f, evade::kCapsuleFloat.p0[k]),
+                                   evade::apply(f, evade::kCapsuleFloat.p1[k])};
+      const Vec3<float> got[2] = {seg[k].a, seg[k].b};
+      for (int e = 0; e < 2; ++e) {
+        const float w[3] = {want[e].x, want[e].y, want[e].z}, g[3] = {got[e].x, got[e].y, got[e].z};
+        for (int a = 0; a < 3; ++a) {
+          ASSERT_EQ(g[a], w[a]) << "capsule " << k << " end " << e << " axis " << a << " n " << n;
+        }
+      }
+    }
+  }
+}
+
 TEST(Geometry, ClearancesBelowALimitAreTheExactOnesClampedBitForBit) {
   std::mt19937_64 gen(11);
   std::uniform_real_distribution<float> angle(-3.1f, 3.1f), coord(-1.0f, 1.0f), unit(0.0f, 1.0f);

@@ -230,9 +230,12 @@ inline float rollout(const CrossingPlannerConfig& cfg, const CrossingPlannerStat
       q[j] = in.q[j];
       servo[j] = in.velocity[j];
     }
-    // The retreat needs the pose the step starts from: the measured one, then each step's.
-    link_frames(q, frame);
-    capsule_segments(frame, seg);
+    // The retreat needs the pose the step starts from: the measured one, then each step's (the
+    // other plans read the pose only after a step).
+    if (plan.kind == kRetreat) {
+      link_frames(q, frame);
+      capsule_segments(frame, seg);
+    }
   }
   if (save_at >= 0) save->t = -1;
   float score = kContactTier;  // horizon 0: never changed

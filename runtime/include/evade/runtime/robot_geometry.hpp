@@ -57,15 +57,44 @@ inline Segment<T> capsule_segment(const Frame<T> frame[ur5e::kNumLinks], int k) 
   const ur5e::Capsule& c = ur5e::kCapsules[k];
   return {point_on_link(frame, c.link, c.p0), point_on_link(frame, c.link, c.p1)};
 }
+
+// One row of apply(f, v) = R v + p without the terms of v's zero coordinates: the capsules' ends
+// lie on their links' axes (18 of their 48 coordinates are not zero), and the float loops run
+// this every rollout step. The same value as apply() bit for bit but for the sign of a zero
+// result: a skipped term is a signed zero, and x + (+-0) = x for every x but a zero.
+inline float apply_row_skipping_zeros(const float R[3], const Vec3<float>& v, float p) {
+  const float c[3] = {v.x, v.y, v.z};
+  float acc = 0.0f;
+  bool any = false;
+  for (int j = 0; j < 3; ++j) {
+    if (c[j] == 0.0f) continue;
+    acc = any ? acc + R[j] * c[j] : R[j] * c[j];
+    any = true;
+  }
+  return any ? acc + p : p;
+}
+
 template <>
 inline Segment<float> capsule_segment<float>(const Frame<float> frame[ur5e::kNumLinks], int k) {
-  const int link = ur5e::kCapsules[k].link;
-  return {apply(frame[link], kCapsuleFloat.p0[k]), apply(frame[link], kCapsuleFloat.p1[k])};
+  const Frame<float>& f = frame[ur5e::kCapsules[k].link];
+  const Vec3<float>& p0 = kCapsuleFloat.p0[k];
+  const Vec3<float>& p1 = kCapsuleFloat.p1[k];
+  return {{apply_row_skipping_zeros(f.R[0], p0, f.p.x), apply_row_skipping_zeros(f.R[1], p0, f.p.y),
+           apply_row_skipping_zeros(f.R[2], p0, f.p.z)},
+          {apply_row_skipping_zeros(f.R[0], p1, f.p.x), apply_row_skipping_zeros(f.R[1], p1, f.p.y),
+           apply_row_skipping_zeros(f.R[2], p1, f.p.z)}};
 }
 
 template <class T>
 inline void capsule_segments(const Frame<T> frame[ur5e::kNumLinks],
                              Segment<T> seg[ur5e::kNumCapsules]) {
+  for (int k = 0; k < ur5e::kNumCapsules; ++k) seg[k] = capsule_segment(frame, k);
+}
+// Unrolled, so that the zero coordinates are known where they are skipped (no branch is left).
+template <>
+inline void capsule_segments<float>(const Frame<float> frame[ur5e::kNumLinks],
+                                    Segment<float> seg[ur5e::kNumCapsules]) {
+#pragma GCC unroll 8
   for (int k = 0; k < ur5e::kNumCapsules; ++k) seg[k] = capsule_segment(frame, k);
 }
 
