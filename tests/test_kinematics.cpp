@@ -267,9 +267,6 @@ TEST(Geometry, SelfPairMinimumClearancesHoldAtEveryAngle) {
             ur5e::kSelfPairMinClearance[0]);
 }
 
-// The crossing planner's culled clearances: min(exact clearance, limit), bit for bit, on random
-// float poses, obstacles and limits (with many pairs and capsules within the limit, and many
-// beyond it).
 // The float segments skip the capsule ends' zero coordinates (robot_geometry.hpp): the same
 // values as the full transform R p + o (compared with ==, so a zero's sign may differ; every
 // other value equal is the same bits), at random angles and at angles that zero a term.
@@ -299,6 +296,9 @@ TEST(Geometry, FloatCapsuleEndsEqualTheFullTransform) {
   }
 }
 
+// The crossing planner's culled clearances: min(exact clearance, limit), bit for bit, on random
+// float poses, obstacles and limits (with many pairs and capsules within the limit, and many
+// beyond it).
 TEST(Geometry, ClearancesBelowALimitAreTheExactOnesClampedBitForBit) {
   std::mt19937_64 gen(11);
   std::uniform_real_distribution<float> angle(-3.1f, 3.1f), coord(-1.0f, 1.0f), unit(0.0f, 1.0f);
