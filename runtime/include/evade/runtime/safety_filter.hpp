@@ -409,13 +409,15 @@ inline void project(const SafetyFilterConfig& cfg, const SafetyFilterState* st,
   // Step 6.
   Frame<float> frame[ur5e::kNumLinks];
   link_frames(raw.q, frame);
+  Segment<float> segs[ur5e::kNumCapsules];
+  capsule_segments(frame, segs);  // all at once: the unrolled float path (robot_geometry.hpp)
   float rows[kSafetyFilterMaxRows][kJ];
   float bounds[kSafetyFilterMaxRows];
   int n = 0;
   for (int k = 0; k < ur5e::kNumCapsules; ++k) {
     const ur5e::Capsule& cap = ur5e::kCapsules[k];
     if (cap.link == 0) continue;  // the base cannot move away
-    const Segment<float> seg = capsule_segment(frame, k);
+    const Segment<float>& seg = segs[k];
     const Vec3<float> ab = seg.b - seg.a;
     const float len2 = norm_squared(ab);
     bool have = false;
