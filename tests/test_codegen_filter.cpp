@@ -52,7 +52,9 @@ TEST(GeneratedFilter, PlanningModeIsTheFileAndReproducesItsGoldenVectors) {
   EXPECT_TRUE(same_config(generated, evade::load_safety_filter_param_file(
                                          EVADE_SOURCE_DIR "/models/safety_filter_planning.json")));
   const auto r = planning::golden::check_all();
-  EXPECT_GT(r.compared, 0);
+  namespace pg = planning::golden;
+  EXPECT_EQ(r.compared, (pg::kNumPolicyCases + pg::kNumSteps) * planning::kActDim + pg::kNumSteps +
+                            (pg::kNumApproachSteps + pg::kNumSweepSteps) * (planning::kActDim + 1));
   EXPECT_EQ(r.mismatches, 0);
   int acted = 0;
   for (int k = 0; k < planning::golden::kNumApproachSteps; ++k) {
@@ -60,6 +62,27 @@ TEST(GeneratedFilter, PlanningModeIsTheFileAndReproducesItsGoldenVectors) {
     acted += (flags & evade::kSfActed) && !(flags & evade::kSfStop);
   }
   EXPECT_GE(acted, 3);
+  // The sweep sequence's obstacle is folded: its forecast (the planner's, from the recorded
+  // centres) folds the line on most cycles and reflects it within the plan's horizon on some.
+  const evade::HarmonicForecastConfig fc = evade::safety_filter_detail::forecast_config(generated);
+  evade::HarmonicForecastState forecast;
+  evade::harmonic_forecast_reset(&forecast);
+  int folded = 0, reflected = 0;
+  for (int k = 0; k < planning::golden::kNumSweepSteps; ++k) {
+    evade::RawInputs in{};
+    std::memcpy(&in, planning::golden::kSweepInputs[k], sizeof in);
+    evade::harmonic_forecast_add(fc, &forecast, in.obstacle_centre, generated.dt, in.obstacle_age,
+                                 in.obstacle_new != 0, in.target);
+    if (!forecast.fold.active) continue;
+    ++folded;
+    float with[3], without[3];
+    const float tau = static_cast<float>(generated.plan_horizon) * generated.dt;
+    evade::harmonic_forecast_at(forecast, tau, with);
+    evade::harmonic_forecast_detail::eval(forecast.chosen, tau + forecast.chosen.age, without);
+    reflected += std::memcmp(with, without, sizeof with) != 0;
+  }
+  EXPECT_GE(folded, 20);
+  EXPECT_GE(reflected, 5);
 }
 
 TEST(GeneratedFilter, ReproducesItsGoldenVectors) {

@@ -98,6 +98,12 @@ TEST(FilterController, ReadsAGoodParameterFile) {
   with_grid["params"]["forecast_grid_every"] = 5;
   ScratchFile h(with_grid.dump());
   EXPECT_EQ(load_safety_filter_param_file(h.path()).forecast_grid_every, 5);
+  // So is forecast_fold (off without it).
+  EXPECT_EQ(c.forecast_fold, 0.0f);
+  nlohmann::json with_fold = nlohmann::json::parse(kGoodParams);
+  with_fold["params"]["forecast_fold"] = 0.125;
+  ScratchFile k(with_fold.dump());
+  EXPECT_EQ(load_safety_filter_param_file(k.path()).forecast_fold, 0.125f);
   // Round trip through the writer.
   const nlohmann::json j = {{"params", safety_filter_params_to_json(c)}};
   ScratchFile g(j.dump());
@@ -109,11 +115,16 @@ TEST(FilterController, ReadsAGoodParameterFile) {
   EXPECT_EQ(d.planner, c.planner);
   EXPECT_EQ(d.forecast_rate_step, c.forecast_rate_step);
   EXPECT_EQ(d.forecast_grid_every, c.forecast_grid_every);
+  EXPECT_EQ(d.forecast_fold, c.forecast_fold);
 }
 
 TEST(FilterController, TheShippedParameterFileLoads) {
   EXPECT_NO_THROW(
       load_safety_filter_param_file(std::string(EVADE_SOURCE_DIR) + "/models/safety_filter.json"));
+  const SafetyFilterConfig planning = load_safety_filter_param_file(
+      std::string(EVADE_SOURCE_DIR) + "/models/safety_filter_planning.json");
+  EXPECT_EQ(planning.planner, 1);
+  EXPECT_EQ(planning.forecast_fold, 0.125f);
 }
 
 TEST(FilterController, BadParameterFilesNameFileAndKey) {
@@ -148,6 +159,8 @@ TEST(FilterController, BadParameterFilesNameFileAndKey) {
       {with("forecast_grid_every", 0),
        "params.forecast_grid_every = 0 is outside the admissible range [1, 100] arrivals"},
       {with("forecast_grid_every", 2.5), "params.forecast_grid_every = 2.5 must be an integer"},
+      {with("forecast_fold", -0.5),
+       "params.forecast_fold = -0.5 is outside the admissible range [0, 1] m"},
       {R"({"params": {"margin": 1e999}})", "not valid JSON"},
   };
   for (const Case& c : cases) {

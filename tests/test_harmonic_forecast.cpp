@@ -1,7 +1,7 @@
 // The runtime's harmonic obstacle forecast (runtime/harmonic_forecast.hpp): exact paths are
 // forecast exactly, the model choice, noisy circles within the noise, the float forecast against
 // the oracle's double ObstacleForecast (train/controllers/obstacle_forecast.hpp) it ports,
-// non-finite samples, determinism.
+// non-finite samples, determinism; the fold of a line forecast on the benchmark's linear paths.
 #include "evade/runtime/harmonic_forecast.hpp"
 
 #include <gtest/gtest.h>
@@ -11,6 +11,7 @@
 #include <random>
 
 #include "controllers/obstacle_forecast.hpp"
+#include "sim/obstacle_motion.hpp"
 
 namespace evade {
 namespace {
@@ -251,6 +252,116 @@ TEST(HarmonicForecast, SameSamplesGiveTheSameBits) {
     f = st.chosen;
   }
   EXPECT_EQ(std::memcmp(&fits[0], &fits[1], sizeof(HarmonicFit)), 0);
+}
+
+// The benchmark's linear paths (sim/obstacle_motion.hpp) along a tilted e1 through `target`.
+ObstacleMotion linear_motion(MotionType type, double length, double speed, double accel,
+                             const double target[3]) {
+  ObstacleMotion m;
+  m.type = type;
+  const double e1[3] = {0.6, 0.64, 0.48}, e2[3] = {-0.8, 0.48, 0.36}, e3[3] = {0.0, -0.6, 0.8};
+  for (int a = 0; a < 3; ++a) {
+    m.frame.origin[a] = target[a];
+    m.frame.e1[a] = e1[a];
+    m.frame.e2[a] = e2[a];
+    m.frame.e3[a] = e3[a];
+  }
+  m.length = length;
+  m.speed = speed;
+  m.accel = accel;
+  m.phase = 0.4;
+  return m;
+}
+
+// Feeds `motion` (plus 2 mm noise, seeded) at 100 Hz for `steps` arrivals into a forecast with
+// the fold at 0.125 m and hint `hint` (null: none); per arrival from the 40th on, the error of the
+// forecast 0.1 s ahead (mean) and the share of arrivals with the fold active.
+struct FoldRun {
+  double mean = 0, active = 0;
+};
+FoldRun run_fold(const ObstacleMotion& motion, const float* hint, int steps = 300) {
+  HarmonicForecastConfig cfg;
+  cfg.fold_min = 0.125f;
+  HarmonicForecastState st;
+  harmonic_forecast_reset(&st);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  FoldRun r;
+  int n = 0;
+  for (int k = 0; k < steps; ++k) {
+    double x[3];
+    motion.nominal_position(k * 0.01, x);
+    const float f[3] = {static_cast<float>(x[0] + noise(rng)),
+                        static_cast<float>(x[1] + noise(rng)),
+                        static_cast<float>(x[2] + noise(rng))};
+    harmonic_forecast_add(cfg, &st, f, 0.01f, 0.0f, true, hint);
+    if (k < 40) continue;  // the window full
+    float got[3];
+    harmonic_forecast_at(st, 0.1f, got);
+    double want[3];
+    motion.nominal_position(k * 0.01 + 0.1, want);
+    r.mean += distance3(got, want);
+    r.active += st.fold.active ? 1.0 : 0.0;
+    ++n;
+  }
+  r.mean /= n;
+  r.active /= n;
+  return r;
+}
+
+// A constant-speed sweep to and fro along a segment centred on the target: a line forecast runs
+// on past the segment's ends, the fold brings it back (at 1-1.5 m/s the mean error 0.1 s ahead
+// is 0.1-0.5 of the line's; the worst is where the back-test picks the harmonic after a reversal).
+TEST(HarmonicForecast, TheFoldForeseesTheReversalsOfAConstantSpeedSweep) {
+  const double target[3] = {0.5, -0.2, 0.4};
+  const float hint[3] = {0.5f, -0.2f, 0.4f};
+  for (double length : {0.25, 0.4}) {
+    for (double speed : {0.5, 1.0, 1.5}) {
+      const ObstacleMotion m =
+          linear_motion(MotionType::kLinearConstant, length, speed, 0.0, target);
+      const FoldRun plain = run_fold(m, nullptr), folded = run_fold(m, hint);
+      SCOPED_TRACE(::testing::Message() << "length " << length << " speed " << speed);
+      EXPECT_EQ(plain.active, 0.0);
+      EXPECT_GT(folded.active, 0.4);
+      if (speed >= 1.0) {
+        EXPECT_LT(folded.mean, 0.6 * plain.mean);
+      } else {  // at 0.5 m/s the window has not seen the far end: the fold at 0.125 m is early
+        EXPECT_LT(folded.mean, 1.3 * plain.mean);
+      }
+    }
+  }
+}
+
+// The linear-triangular sweep accelerates and decelerates: the fold's speed test keeps it off
+// most of the time (it would time the returns wrongly); and a line that passes 10 cm from the
+// hint is never folded, the forecast bit for bit the one without a hint.
+TEST(HarmonicForecast, TheFoldStaysOffForAcceleratingSweepsAndLinesAwayFromTheHint) {
+  const double target[3] = {0.5, -0.2, 0.4};
+  const float hint[3] = {0.5f, -0.2f, 0.4f};
+  for (double accel : {5.0, 10.0, 15.0}) {
+    const ObstacleMotion m = linear_motion(MotionType::kLinearTriangular, 0.3, 0.0, accel, target);
+    EXPECT_LT(run_fold(m, hint).active, 0.3) << accel;
+  }
+  const ObstacleMotion m = linear_motion(MotionType::kLinearConstant, 0.3, 1.0, 0.0, target);
+  const float away[3] = {0.5f - 0.08f, -0.2f + 0.06f, 0.4f};  // 0.1 m from the segment's line
+  HarmonicForecastConfig cfg;
+  cfg.fold_min = 0.125f;
+  HarmonicForecastState with, without;
+  harmonic_forecast_reset(&with);
+  harmonic_forecast_reset(&without);
+  for (int k = 0; k < 200; ++k) {
+    double x[3];
+    m.nominal_position(k * 0.01, x);
+    const float f[3] = {static_cast<float>(x[0]), static_cast<float>(x[1]),
+                        static_cast<float>(x[2])};
+    harmonic_forecast_add(cfg, &with, f, 0.01f, 0.0f, true, away);
+    harmonic_forecast_add(cfg, &without, f, 0.01f, 0.0f, true, nullptr);
+    ASSERT_EQ(with.fold.active, 0) << k;
+    float a[3], b[3];
+    harmonic_forecast_at(with, 0.1f, a);
+    harmonic_forecast_at(without, 0.1f, b);
+    ASSERT_EQ(std::memcmp(a, b, sizeof a), 0) << k;
+  }
 }
 
 }  // namespace

@@ -162,8 +162,9 @@ const FilterField kFilterFields[] = {
     {"forecast_rate_step", &SafetyFilterConfig::forecast_rate_step, nullptr, "rad/s"},
     {"forecast_refine", nullptr, &SafetyFilterConfig::forecast_refine, ""},
     {"forecast_grid_every", nullptr, &SafetyFilterConfig::forecast_grid_every, ""},
+    {"forecast_fold", &SafetyFilterConfig::forecast_fold, nullptr, "m"},
 };
-static_assert(sizeof(SafetyFilterConfig) == 26 * sizeof(float),
+static_assert(sizeof(SafetyFilterConfig) == 27 * sizeof(float),
               "SafetyFilterConfig changed: update kFilterFields");
 
 // A parameter's value for people: the shortest decimal of 6 to 9 digits that reads back as it.
@@ -572,7 +573,29 @@ void append_flag_rows(std::string* s, const std::vector<uint32_t>& flags) {
   }
 }
 
-// With the safety filter: its flags on the step sequence and the approach sequence.
+// A closed-loop sequence's arrays: k<Name>Inputs, k<Name>Qdot, k<Name>FilterFlags.
+void emit_filter_sequence(const std::string& name, const std::vector<RawInputs>& inputs,
+                          const std::vector<std::vector<float>>& qdot,
+                          const std::vector<uint32_t>& flags, std::string* out) {
+  std::string& s = *out;
+  const std::string count = "kNum" + name + "Steps";
+  s += "constexpr int " + count + " = " + str(static_cast<long>(inputs.size())) + ";\n";
+  s += "inline constexpr uint32_t k" + name + "Inputs[" + count + "][kRawInputFloats] = {\n";
+  for (size_t k = 0; k < inputs.size(); ++k)
+    append_bits_rows(&s, raw_input_words(inputs[k]), "step " + str(static_cast<long>(k)),
+                     k + 1 == inputs.size());
+  s += "};\n\n";
+  s += "inline constexpr uint32_t k" + name + "Qdot[" + count + "][kActDim] = {\n";
+  for (size_t k = 0; k < qdot.size(); ++k)
+    append_bits_rows(&s, qdot[k], "step " + str(static_cast<long>(k)), k + 1 == qdot.size());
+  s += "};\n\n";
+  s += "inline constexpr uint32_t k" + name + "FilterFlags[" + count + "] = {\n";
+  append_flag_rows(&s, flags);
+  s += "};\n\n";
+}
+
+// With the safety filter: its flags on the step sequence, the approach sequence and (planning
+// mode) the sweep sequence.
 void emit_golden_filter(const GoldenSet& g, std::string* out) {
   std::string& s = *out;
   long acted = 0, stops = 0;
@@ -590,22 +613,39 @@ void emit_golden_filter(const GoldenSet& g, std::string* out) {
        "filter\n";
   s += "// changes the command on " + str(acted) + " of its cycles (QP) and stops on " +
        str(stops) + ".\n";
-  s += "constexpr int kNumApproachSteps = " + str(static_cast<long>(g.approach_inputs.size())) +
-       ";\n";
-  s += "inline constexpr uint32_t kApproachInputs[kNumApproachSteps][kRawInputFloats] = {\n";
-  for (size_t k = 0; k < g.approach_inputs.size(); ++k) {
-    append_bits_rows(&s, raw_input_words(g.approach_inputs[k]), "step " + str(static_cast<long>(k)),
-                     k + 1 == g.approach_inputs.size());
-  }
-  s += "};\n\n";
-  s += "inline constexpr uint32_t kApproachQdot[kNumApproachSteps][kActDim] = {\n";
-  for (size_t k = 0; k < g.approach_qdot.size(); ++k)
-    append_bits_rows(&s, g.approach_qdot[k], "step " + str(static_cast<long>(k)),
-                     k + 1 == g.approach_qdot.size());
-  s += "};\n\n";
-  s += "inline constexpr uint32_t kApproachFilterFlags[kNumApproachSteps] = {\n";
-  append_flag_rows(&s, g.approach_filter_flags);
-  s += "};\n\n";
+  emit_filter_sequence("Approach", g.approach_inputs, g.approach_qdot, g.approach_filter_flags, &s);
+  if (g.sweep_inputs.empty()) return;
+  long sweep_acted = 0;
+  for (const uint32_t f : g.sweep_filter_flags) sweep_acted += (f & kSfActed) != 0;
+  s += "// The sweep sequence, from reset(): the arm as above; an obstacle sweeps to and fro at "
+       "1.2 m/s\n";
+  s += "// along a segment centred on the target through the flange (the forecast folds its "
+       "line).\n";
+  s += "// The filter changes the command on " + str(sweep_acted) + " of its cycles.\n";
+  emit_filter_sequence("Sweep", g.sweep_inputs, g.sweep_qdot, g.sweep_filter_flags, &s);
+}
+
+// check_all()'s loop over a closed-loop sequence (closes the loop before it).
+std::string check_filter_sequence_code(const std::string& name, const std::string& what) {
+  return "  }\n  // The sequence k" + name + "Inputs, from reset(): " + what +
+         ".\n"
+         "  reset(&state);\n"
+         "  for (int k = 0; k < kNum" +
+         name +
+         "Steps; ++k) {\n"
+         "    evade::RawInputs in{};\n"
+         "    std::memcpy(&in, k" +
+         name +
+         "Inputs[k], sizeof in);\n"
+         "    float qdot[kActDim];\n"
+         "    controller_step(in, &state, qdot);\n"
+         "    for (int j = 0; j < kActDim; ++j, ++r.compared)\n"
+         "      if (bits_of(qdot[j]) != k" +
+         name +
+         "Qdot[k][j]) ++r.mismatches;\n"
+         "    ++r.compared;\n"
+         "    if (state.filter_out.flags != k" +
+         name + "FilterFlags[k]) ++r.mismatches;\n";
 }
 
 std::string emit_golden(const EmitInput& in) {
@@ -698,22 +738,14 @@ inline CheckResult check_all() noexcept {
     for (int j = 0; j < kActDim; ++j, ++r.compared)
       if (bits_of(qdot[j]) != kStepQdot[k][j]) ++r.mismatches;
 )";
-  if (g.has_filter)
+  if (g.has_filter) {
     s += R"(    ++r.compared;
     if (state.filter_out.flags != kStepFilterFlags[k]) ++r.mismatches;
-  }
-  // The approach sequence, from reset(): the filter acts.
-  reset(&state);
-  for (int k = 0; k < kNumApproachSteps; ++k) {
-    evade::RawInputs in{};
-    std::memcpy(&in, kApproachInputs[k], sizeof in);
-    float qdot[kActDim];
-    controller_step(in, &state, qdot);
-    for (int j = 0; j < kActDim; ++j, ++r.compared)
-      if (bits_of(qdot[j]) != kApproachQdot[k][j]) ++r.mismatches;
-    ++r.compared;
-    if (state.filter_out.flags != kApproachFilterFlags[k]) ++r.mismatches;
 )";
+    s += check_filter_sequence_code("Approach", "the filter acts");
+    if (!g.sweep_inputs.empty())
+      s += check_filter_sequence_code("Sweep", "the forecast folds the obstacle's line");
+  }
   s += R"(  }
   return r;
 }

@@ -105,48 +105,91 @@ class ReferenceStep {
   SafetyFilterState filter_state_;
 };
 
-// The approach sequence, closed loop: its joint angles follow the reference's commands.
+// A closed-loop sequence: the arm starts near the start pose and follows the reference's commands
+// (q += qdot dt); a random unit direction for the obstacle's path, through the flange (`aim`).
+class ClosedLoop {
+ public:
+  ClosedLoop(const PreparedPolicy& policy, const SafetyFilterConfig& filter, SplitMix64* rng)
+      : ref_(policy, &filter) {
+    for (int j = 0; j < ur5e::kNumJoints; ++j)
+      q_[j] = static_cast<float>(spec::kStartPose[j] + rng->uniform(-0.05, 0.05));
+    FkResult<float> fk;
+    forward_kinematics(q_, &fk);
+    const Vec3<float> aim = fk.points[ur5e::kNumReferencePoints - 1];
+    aim_[0] = aim.x;
+    aim_[1] = aim.y;
+    aim_[2] = aim.z;
+    double len = 0.0;
+    for (double& d : dir_) {
+      d = rng->uniform(-1.0, 1.0);
+      len += d * d;
+    }
+    len_ = std::sqrt(len);
+  }
+  // The point `s` m from the flange along the direction.
+  double along(int a, double s) const { return aim_[a] + s * dir_[a] / len_; }
+
+  // One cycle with these target and obstacle inputs (the joints are the loop's): recorded.
+  void step(RawInputs in, std::vector<RawInputs>* inputs, std::vector<std::vector<float>>* qdots,
+            std::vector<uint32_t>* flags) {
+    for (int j = 0; j < ur5e::kNumJoints; ++j) in.q[j] = q_[j];
+    std::vector<float> obs;
+    uint32_t f = 0;
+    const std::vector<float> qdot = ref_.step(in, &obs, &f);
+    inputs->push_back(in);
+    qdots->push_back(qdot);
+    flags->push_back(f);
+    for (int j = 0; j < ur5e::kNumJoints; ++j)
+      q_[j] = q_[j] + qdot[static_cast<size_t>(j)] * static_cast<float>(spec::kControlDt);
+  }
+
+ private:
+  ReferenceStep ref_;
+  float q_[ur5e::kNumJoints];
+  double aim_[3], dir_[3], len_;
+};
+
+// The approach sequence: start 0.5 m from the flange, fly through it at 1.5 m/s.
 void add_approach_sequence(const PreparedPolicy& policy, const SafetyFilterConfig& filter,
                            GoldenSet* g) {
   SplitMix64 rng(kGoldenSeed ^ 0x415050524f4143ull);  // "APPROAC"
-  float q[ur5e::kNumJoints];
-  for (int j = 0; j < ur5e::kNumJoints; ++j)
-    q[j] = static_cast<float>(spec::kStartPose[j] + rng.uniform(-0.05, 0.05));
-  FkResult<float> fk;
-  forward_kinematics(q, &fk);
-  const Vec3<float> aim = fk.points[ur5e::kNumReferencePoints - 1];
-  // Start 0.5 m from the aim point in a random direction, fly through it at 1.5 m/s.
-  double dir[3], len = 0.0;
-  for (double& d : dir) {
-    d = rng.uniform(-1.0, 1.0);
-    len += d * d;
-  }
-  len = std::sqrt(len);
-  const double aim_d[3] = {aim.x, aim.y, aim.z};
+  ClosedLoop loop(policy, filter, &rng);
   double target[3];
   for (int a = 0; a < 3; ++a) target[a] = rng.uniform(spec::kZoneLo[a], spec::kZoneHi[a]);
-  const double radius = spec::kObstacleRadiusMax;
-  ReferenceStep ref(policy, &filter);
   for (int k = 0; k < kGoldenApproachSteps; ++k) {
     RawInputs in{};
-    for (int j = 0; j < ur5e::kNumJoints; ++j) in.q[j] = q[j];
     const double s = 0.5 - 1.5 * spec::kControlDt * k;  // distance along dir [m]
     for (int a = 0; a < 3; ++a) {
       in.target[a] = static_cast<float>(target[a]);
-      in.obstacle_centre[a] =
-          static_cast<float>(aim_d[a] + s * dir[a] / len + rng.uniform(-0.002, 0.002));
+      in.obstacle_centre[a] = static_cast<float>(loop.along(a, s) + rng.uniform(-0.002, 0.002));
     }
-    in.obstacle_radius = static_cast<float>(radius);
+    in.obstacle_radius = static_cast<float>(spec::kObstacleRadiusMax);
     in.obstacle_new = 1u;  // ideal perception: a fresh measurement every cycle, age 0
     if (k == 56) in.obstacle_centre[1] = std::numeric_limits<float>::quiet_NaN();
-    std::vector<float> obs;
-    uint32_t flags = 0;
-    const std::vector<float> qdot = ref.step(in, &obs, &flags);
-    g->approach_inputs.push_back(in);
-    g->approach_qdot.push_back(qdot);
-    g->approach_filter_flags.push_back(flags);
-    for (int j = 0; j < ur5e::kNumJoints; ++j)
-      q[j] = q[j] + qdot[static_cast<size_t>(j)] * static_cast<float>(spec::kControlDt);
+    loop.step(in, &g->approach_inputs, &g->approach_qdot, &g->approach_filter_flags);
+  }
+}
+
+// The sweep sequence: the target 0.1 m beyond the flange, the obstacle to and fro at 1.2 m/s
+// along a segment of half-length 0.2 m centred on it.
+void add_sweep_sequence(const PreparedPolicy& policy, const SafetyFilterConfig& filter,
+                        GoldenSet* g) {
+  SplitMix64 rng(kGoldenSeed ^ 0x5357454550ull);  // "SWEEP"
+  ClosedLoop loop(policy, filter, &rng);
+  const double half = 0.2, speed = 1.2;  // [m], [m/s]
+  for (int k = 0; k < kGoldenSweepSteps; ++k) {
+    RawInputs in{};
+    // From +half toward -half and back, about the target (0.1 m beyond the flange).
+    const double travel = std::fmod(speed * spec::kControlDt * k, 4.0 * half);
+    const double u = travel < 2.0 * half ? half - travel : travel - 3.0 * half;
+    for (int a = 0; a < 3; ++a) {
+      in.target[a] = static_cast<float>(loop.along(a, -0.1));
+      in.obstacle_centre[a] =
+          static_cast<float>(loop.along(a, -0.1 - u) + rng.uniform(-0.002, 0.002));
+    }
+    in.obstacle_radius = static_cast<float>(spec::kObstacleRadiusMax);
+    in.obstacle_new = 1u;
+    loop.step(in, &g->sweep_inputs, &g->sweep_qdot, &g->sweep_filter_flags);
   }
 }
 
@@ -171,6 +214,7 @@ GoldenSet make_golden_set(const PreparedPolicy& policy, const SafetyFilterConfig
     if (k % 10 == 9) realistic.push_back(obs);
   }
   if (filter) add_approach_sequence(policy, *filter, &g);
+  if (filter && filter->planner == 1) add_sweep_sequence(policy, *filter, &g);
 
   SplitMix64 rng(kGoldenSeed);
   std::vector<std::vector<float>>& cases = g.policy_obs;

@@ -39,6 +39,7 @@ const SafetyFilterParamInfo kSafetyFilterParamInfo[kSafetyFilterNumParams] = {
      &SafetyFilterConfig::forecast_refine},
     {"forecast_grid_every", 1, 100, "arrivals", nullptr, &SafetyFilterConfig::forecast_grid_every,
      true},
+    {"forecast_fold", 0.0, 1.0, "m", &SafetyFilterConfig::forecast_fold, nullptr, true},
 };
 
 SafetyFilterConfig safety_filter_params_from_json(const nlohmann::json& params,

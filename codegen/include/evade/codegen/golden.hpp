@@ -30,6 +30,11 @@ struct GoldenSet {
   std::vector<RawInputs> approach_inputs;
   std::vector<std::vector<float>> approach_qdot;
   std::vector<uint32_t> approach_filter_flags;
+  // With a planning filter (planner 1) also a third sequence from reset(), an obstacle sweeping
+  // to and fro through the flange (the forecast's fold; empty otherwise).
+  std::vector<RawInputs> sweep_inputs;
+  std::vector<std::vector<float>> sweep_qdot;
+  std::vector<uint32_t> sweep_filter_flags;
 };
 
 // Cases: zeros; realistic observations (from the step sequence); uniform in [-1, 1) and [-4, 4);
@@ -46,6 +51,11 @@ GoldenSet make_golden_set(const PreparedPolicy& policy, const SafetyFilterConfig
 // cycle with a NaN obstacle centre at step 56: the policy's commands are NaN from then on (its
 // previous action is NaN until reset()), so the filter ramps the arm to a stop to the end.
 constexpr int kGoldenApproachSteps = 72;
+
+// The sweep sequence (planning filter only): the arm as in the approach sequence; the target
+// 0.1 m beyond the flange, an obstacle sweeping to and fro at 1.2 m/s along a segment centred on
+// the target through the flange (half-length 0.2 m), so the forecast folds its line.
+constexpr int kGoldenSweepSteps = 60;
 
 // The raw inputs of the golden step sequence (the same for every model).
 std::vector<RawInputs> golden_step_inputs();

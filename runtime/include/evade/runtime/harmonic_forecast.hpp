@@ -8,6 +8,11 @@
 //             circles, ellipses and helices, and straight segments (a, b small). With
 //             grid_every > 1 the grid runs at one arrival in grid_every; between, the golden
 //             section searches one grid step around the previous arrival's rate (warm start).
+// The fold (fold_min > 0, a hint given: the target): a chosen line that passes within fold_offset
+// of the hint, while the obstacle moves at constant speed, is folded back into [-half, half] from
+// the line's foot of the hint, half the larger of fold_min and the farthest held sample from the
+// foot: an obstacle sweeping to and fro along a segment centred on the target (the benchmark's
+// linear-constant paths) comes back from the segment's ends, which a line does not foresee.
 // Both are fitted when a measurement arrives. A back-test picks the model: of the two fits made
 // kHarmonicBacktest arrivals before (without the newest samples), the one that forecast the
 // newest samples better names the model of this arrival's fits (the harmonic only if its
@@ -50,6 +55,20 @@ struct HarmonicForecastConfig {
   // nearly collinear with 1 and t; without it the fit trades huge cancelling amplitudes for noise.
   float ridge = 1e-4f;
   float max_amplitude = 1.0f;  // [m] a harmonic fit with a larger amplitude is implausible
+  // The fold (fold_min 0: off; see the top of the file).
+  float fold_min = 0.0f;              // [m] the least half-length
+  float fold_offset = 0.05f;          // [m] the line passes this close to the hint or closer
+  float fold_speed_tolerance = 0.2f;  // constant speed: within this share of the line's ...
+  float fold_speed_slack = 0.15f;     // [m/s] ... plus this
+  int fold_memory = 2;                // arrivals the fold outlasts a failed speed test
+};
+
+// The fold of a line forecast (fold_min > 0): along dir from origin into [-half, half].
+struct LineFold {
+  int active;
+  float origin[3];
+  float dir[3];  // unit
+  float half;    // [m]
 };
 
 // A fitted model. model 0: none (the origin); 1: line (coef[a][0] + coef[a][1] t);
@@ -75,6 +94,8 @@ struct HarmonicForecastState {
   HarmonicFit line[kHarmonicBacktest + 1];  // at the newest arrivals, newest first
   HarmonicFit harmonic[kHarmonicBacktest + 1];  // model 0 where none was plausible
   HarmonicFit chosen;                           // the forecast: line[0] or harmonic[0]
+  LineFold fold;                                // the chosen line's (active 0: none)
+  int fold_memory;                              // arrivals the constant speed is still believed
   int warm_arrivals;  // arrivals left before the next grid search (grid_every > 1)
 };
 
@@ -93,6 +114,9 @@ inline void harmonic_forecast_reset(HarmonicForecastState* s) {
     s->harmonic[i] = none;
   }
   s->chosen = none;
+  const LineFold no_fold{0, {0, 0, 0}, {0, 0, 0}, 0.0f};
+  s->fold = no_fold;
+  s->fold_memory = 0;
   s->warm_arrivals = 0;
 }
 
@@ -351,15 +375,109 @@ inline void eval(const HarmonicFit& f, float t, float out[3]) {
   }
 }
 
+// The fold of the line f (fitted now, age 0) about the hint: the line's foot of the hint and its
+// direction; inactive if the line is slower than 0.1 m/s or passes farther than cfg.fold_offset
+// from the hint. half is left for fold_half().
+inline LineFold line_fold(const HarmonicForecastConfig& cfg, const HarmonicFit& f,
+                          const float hint[3]) {
+  LineFold fold{0, {0, 0, 0}, {0, 0, 0}, 0.0f};
+  const float v[3] = {f.coef[0][1], f.coef[1][1], f.coef[2][1]};
+  const float vv = (v[0] * v[0] + v[1] * v[1]) + v[2] * v[2];
+  if (!(vv > 0.01f)) return fold;
+  const float inv = 1.0f / std::sqrt(vv);
+  float d[3], rel[3];
+  for (int a = 0; a < 3; ++a) {
+    d[a] = v[a] * inv;
+    rel[a] = hint[a] - f.coef[a][0];
+  }
+  const float along = (rel[0] * d[0] + rel[1] * d[1]) + rel[2] * d[2];
+  float lateral2 = 0.0f;
+  for (int a = 0; a < 3; ++a) {
+    fold.origin[a] = f.coef[a][0] + along * d[a];
+    fold.dir[a] = d[a];
+    const float off = hint[a] - fold.origin[a];
+    lateral2 = lateral2 + off * off;
+  }
+  fold.active = lateral2 <= cfg.fold_offset * cfg.fold_offset ? 1 : 0;
+  return fold;
+}
+
+// Sample i's coordinate along the fold's line.
+inline float fold_coordinate(const LineFold& fold, const HarmonicForecastState& s, int i) {
+  float u = 0.0f;
+  for (int a = 0; a < 3; ++a) u = u + (s.centre[i][a] - fold.origin[a]) * fold.dir[a];
+  return u;
+}
+
+// Did the obstacle move along the line at the line's speed (either way: a reversal may lie
+// between) over the kHarmonicLineWindow samples before the line's, or over those before them
+// (one of the two holds no reversal: a sweep is longer than twice the line's window)? Their
+// speeds by least squares; false with fewer samples. Tells a constant-speed sweep from an
+// accelerating one.
+inline bool constant_speed(const HarmonicForecastConfig& cfg, const HarmonicForecastState& s,
+                           const HarmonicFit& f, const LineFold& fold) {
+  const float speed =
+      (f.coef[0][1] * fold.dir[0] + f.coef[1][1] * fold.dir[1]) + f.coef[2][1] * fold.dir[2];
+  for (int w = 1; w <= 2; ++w) {
+    const int first = w * kHarmonicLineWindow, last = first + kHarmonicLineWindow;
+    if (s.count < last) return false;
+    float st = 0.0f, su = 0.0f, stt = 0.0f, stu = 0.0f;
+    for (int i = first; i < last; ++i) {
+      const float t = -s.age[i];
+      const float u = fold_coordinate(fold, s, i);
+      st = st + t;
+      su = su + u;
+      stt = stt + t * t;
+      stu = stu + t * u;
+    }
+    const float m = static_cast<float>(kHarmonicLineWindow);
+    const float den = m * stt - st * st;
+    if (!(den > 0.0f)) return false;
+    const float before = (m * stu - st * su) / den;
+    const float diff = (before < 0.0f ? -before : before) - speed;
+    if ((diff < 0.0f ? -diff : diff) <= cfg.fold_speed_tolerance * speed + cfg.fold_speed_slack)
+      return true;
+  }
+  return false;
+}
+
+// The half-length: fold_min, or the farthest held sample from the foot if farther.
+inline float fold_half(const HarmonicForecastConfig& cfg, const HarmonicForecastState& s,
+                       const LineFold& fold) {
+  float half = cfg.fold_min;
+  for (int i = 0; i < s.count; ++i) {
+    const float u = fold_coordinate(fold, s, i);
+    const float au = u < 0.0f ? -u : u;
+    if (au > half) half = au;
+  }
+  return half;
+}
+
+// x folded along the fold's line into [-half, half]: up to four reflections (a forecast within
+// the planner's horizon needs at most two), then clamped, for any forecast time.
+inline void apply_fold(const LineFold& fold, float x[3]) {
+  float u = 0.0f;
+  for (int a = 0; a < 3; ++a) u = u + (x[a] - fold.origin[a]) * fold.dir[a];
+  float folded = u;
+  for (int r = 0; r < 4; ++r) {
+    if (folded > fold.half) folded = 2.0f * fold.half - folded;
+    if (folded < -fold.half) folded = -2.0f * fold.half - folded;
+  }
+  folded = folded > fold.half ? fold.half : (folded < -fold.half ? -fold.half : folded);
+  const float shift = folded - u;
+  for (int a = 0; a < 3; ++a) x[a] = x[a] + shift * fold.dir[a];
+}
+
 }  // namespace harmonic_forecast_detail
 
 // One cycle: every sample and fit ages by dt; a measurement that arrived (is_new), captured `age` s
 // ago, is appended (a non-finite one, or one older than the newest held, is skipped: the caller
 // decides whether a gap means reset) and the models are fitted (see the top of the file).
 // Uniform, fresh sampling (the `ideal` perception): age 0, one arrival every cycle.
+// hint: the target (the fold's centre; null: no fold).
 inline void harmonic_forecast_add(const HarmonicForecastConfig& cfg, HarmonicForecastState* s,
                                   const float centre[3], float dt, float age = 0.0f,
-                                  bool is_new = true) {
+                                  bool is_new = true, const float* hint = nullptr) {
   using namespace harmonic_forecast_detail;
   for (int i = 0; i < kHarmonicHistory; ++i) s->age[i] = s->age[i] + dt;
   for (int i = 0; i <= kHarmonicBacktest; ++i) {
@@ -402,8 +520,26 @@ inline void harmonic_forecast_add(const HarmonicForecastConfig& cfg, HarmonicFor
     f->age = 0.0f;
   }
 
+  // The line's fold through the hint, while the obstacle has moved at constant speed (or did so
+  // within the last fold_memory arrivals: a reversal slows the line's fit for a few).
+  LineFold fold{0, {0, 0, 0}, {0, 0, 0}, 0.0f};
+  if (cfg.fold_min > 0.0f && hint) {
+    fold = line_fold(cfg, s->line[0], hint);
+    if (fold.active) {
+      if (constant_speed(cfg, *s, s->line[0], fold)) {
+        s->fold_memory = cfg.fold_memory;
+      } else if (s->fold_memory > 0) {
+        s->fold_memory = s->fold_memory - 1;
+      } else {
+        fold.active = 0;
+      }
+    }
+    if (fold.active) fold.half = fold_half(cfg, *s, fold);
+  }
+
   // Back-test: which of the fits made kHarmonicBacktest arrivals ago (without the newest
-  // samples) forecast the newest samples better? A line forecasts until then.
+  // samples) forecast the newest samples better? A line forecasts until then. (Folding the old
+  // line here too was tried: more collisions, docs/safety_filter.md.)
   s->chosen = s->line[0];
   const HarmonicFit& line_bt = s->line[kHarmonicBacktest];
   const HarmonicFit& harm_bt = s->harmonic[kHarmonicBacktest];
@@ -420,11 +556,14 @@ inline void harmonic_forecast_add(const HarmonicForecastConfig& cfg, HarmonicFor
     }
     if (err_harm < err_line) s->chosen = harm;
   }
+
+  s->fold = s->chosen.model == 1 ? fold : LineFold{0, {0, 0, 0}, {0, 0, 0}, 0.0f};
 }
 
 // The forecast centre `tau` seconds from now (no measurement yet: the origin).
 inline void harmonic_forecast_at(const HarmonicForecastState& s, float tau, float out[3]) {
   harmonic_forecast_detail::eval(s.chosen, tau + s.chosen.age, out);
+  if (s.fold.active) harmonic_forecast_detail::apply_fold(s.fold, out);
 }
 
 }  // namespace evade

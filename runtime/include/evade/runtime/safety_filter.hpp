@@ -122,6 +122,8 @@ struct SafetyFilterConfig {
   float forecast_rate_step = 1.0f;  // [rad/s] grid of the harmonic fit's rate
   int forecast_refine = 8;          // golden-section fits after the grid (below 2: none)
   int forecast_grid_every = 1;      // the rate grid at one arrival in this many (else warm start)
+  float forecast_fold = 0.0f;       // [m] a line forecast through the target folded back at
+                                    // this half-length or more (0: off)
 };
 
 // The planner's seed of its escape directions (safety_filter_reset).
@@ -337,6 +339,7 @@ inline HarmonicForecastConfig forecast_config(const SafetyFilterConfig& cfg) {
   fc.rate_step = cfg.forecast_rate_step;
   fc.refine = cfg.forecast_refine;
   fc.grid_every = cfg.forecast_grid_every;
+  fc.fold_min = cfg.forecast_fold;
   return fc;
 }
 
@@ -551,7 +554,8 @@ inline SafetyFilterOutput safety_filter_step(const SafetyFilterConfig& cfg, Safe
     obs_update_velocity(&st->obs, raw.obstacle_centre, vo);
     if (cfg.planner != 0)  // at its capture time: the measurement is obstacle_age old
       harmonic_forecast_add(safety_filter_detail::forecast_config(cfg), &st->forecast,
-                            raw.obstacle_centre, cfg.dt, raw.obstacle_age, raw.obstacle_new != 0);
+                            raw.obstacle_centre, cfg.dt, raw.obstacle_age, raw.obstacle_new != 0,
+                            raw.target);
     if (st->good_cycles < cfg.recovery_cycles) {  // Step 3.
       ++st->good_cycles;
       out.flags |= kSfRecovering;
