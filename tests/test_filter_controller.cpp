@@ -104,6 +104,12 @@ TEST(FilterController, ReadsAGoodParameterFile) {
   with_fold["params"]["forecast_fold"] = 0.125;
   ScratchFile k(with_fold.dump());
   EXPECT_EQ(load_safety_filter_param_file(k.path()).forecast_fold, 0.125f);
+  // And forecast_centre_weight (off without it).
+  EXPECT_EQ(c.forecast_centre_weight, 0.0f);
+  nlohmann::json with_prior = nlohmann::json::parse(kGoodParams);
+  with_prior["params"]["forecast_centre_weight"] = 4;
+  ScratchFile l(with_prior.dump());
+  EXPECT_EQ(load_safety_filter_param_file(l.path()).forecast_centre_weight, 4.0f);
   // Round trip through the writer.
   const nlohmann::json j = {{"params", safety_filter_params_to_json(c)}};
   ScratchFile g(j.dump());
@@ -116,6 +122,7 @@ TEST(FilterController, ReadsAGoodParameterFile) {
   EXPECT_EQ(d.forecast_rate_step, c.forecast_rate_step);
   EXPECT_EQ(d.forecast_grid_every, c.forecast_grid_every);
   EXPECT_EQ(d.forecast_fold, c.forecast_fold);
+  EXPECT_EQ(d.forecast_centre_weight, c.forecast_centre_weight);
 }
 
 TEST(FilterController, TheShippedParameterFileLoads) {
@@ -125,6 +132,7 @@ TEST(FilterController, TheShippedParameterFileLoads) {
       std::string(EVADE_SOURCE_DIR) + "/models/safety_filter_planning.json");
   EXPECT_EQ(planning.planner, 1);
   EXPECT_EQ(planning.forecast_fold, 0.125f);
+  EXPECT_EQ(planning.forecast_centre_weight, 4.0f);
 }
 
 TEST(FilterController, BadParameterFilesNameFileAndKey) {
@@ -161,6 +169,8 @@ TEST(FilterController, BadParameterFilesNameFileAndKey) {
       {with("forecast_grid_every", 2.5), "params.forecast_grid_every = 2.5 must be an integer"},
       {with("forecast_fold", -0.5),
        "params.forecast_fold = -0.5 is outside the admissible range [0, 1] m"},
+      {with("forecast_centre_weight", 101),
+       "params.forecast_centre_weight = 101 is outside the admissible range [0, 100] samples"},
       {R"({"params": {"margin": 1e999}})", "not valid JSON"},
   };
   for (const Case& c : cases) {

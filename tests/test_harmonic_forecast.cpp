@@ -254,9 +254,8 @@ TEST(HarmonicForecast, SameSamplesGiveTheSameBits) {
   EXPECT_EQ(std::memcmp(&fits[0], &fits[1], sizeof(HarmonicFit)), 0);
 }
 
-// The benchmark's linear paths (sim/obstacle_motion.hpp) along a tilted e1 through `target`.
-ObstacleMotion linear_motion(MotionType type, double length, double speed, double accel,
-                             const double target[3]) {
+// A benchmark motion (sim/obstacle_motion.hpp) in a tilted frame at `target`.
+ObstacleMotion motion_at(MotionType type, const double target[3]) {
   ObstacleMotion m;
   m.type = type;
   const double e1[3] = {0.6, 0.64, 0.48}, e2[3] = {-0.8, 0.48, 0.36}, e3[3] = {0.0, -0.6, 0.8};
@@ -266,6 +265,13 @@ ObstacleMotion linear_motion(MotionType type, double length, double speed, doubl
     m.frame.e2[a] = e2[a];
     m.frame.e3[a] = e3[a];
   }
+  return m;
+}
+
+// The linear paths along e1 through `target`.
+ObstacleMotion linear_motion(MotionType type, double length, double speed, double accel,
+                             const double target[3]) {
+  ObstacleMotion m = motion_at(type, target);
   m.length = length;
   m.speed = speed;
   m.accel = accel;
@@ -362,6 +368,50 @@ TEST(HarmonicForecast, TheFoldStaysOffForAcceleratingSweepsAndLinesAwayFromTheHi
     harmonic_forecast_at(without, 0.1f, b);
     ASSERT_EQ(std::memcmp(a, b, sizeof a), 0) << k;
   }
+}
+
+// The centre prior on a fast circle about the target (the benchmark's circular path, 2 mm noise):
+// the harmonic is fitted from 5 samples instead of 8, and over the first 15 its forecast 0.1 s
+// ahead is far better than without the prior.
+TEST(HarmonicForecast, TheCentrePriorFitsAShortArcAboutTheTarget) {
+  const double target[3] = {0.5, -0.2, 0.4};
+  ObstacleMotion m = motion_at(MotionType::kCircular, target);
+  m.angular_speed = 15.0;
+  m.semi_axis1 = m.semi_axis2 = 0.15;
+  const float hint[3] = {0.5f, -0.2f, 0.4f};
+  double mean[2] = {0, 0};
+  int first_fit[2] = {-1, -1};
+  for (int with = 0; with < 2; ++with) {
+    HarmonicForecastConfig cfg;
+    cfg.centre_weight = with ? 4.0f : 0.0f;
+    HarmonicForecastState st;
+    harmonic_forecast_reset(&st);
+    std::mt19937 rng(11);
+    std::normal_distribution<double> noise(0.0, 0.002);
+    int n = 0;
+    for (int k = 0; k < 15; ++k) {
+      double x[3];
+      m.nominal_position(k * 0.01, x);
+      const float f[3] = {static_cast<float>(x[0] + noise(rng)),
+                          static_cast<float>(x[1] + noise(rng)),
+                          static_cast<float>(x[2] + noise(rng))};
+      harmonic_forecast_add(cfg, &st, f, 0.01f, 0.0f, true, hint);
+      const HarmonicFit& h = st.harmonic[0];
+      if (h.model == 2 && first_fit[with] < 0) first_fit[with] = k + 1;
+      if (k + 1 < 8) continue;
+      ASSERT_EQ(h.model, 2) << with << " " << k;
+      float got[3];
+      harmonic_forecast_detail::eval(h, 0.1f + h.age, got);
+      double want[3];
+      m.nominal_position(k * 0.01 + 0.1, want);
+      mean[with] += distance3(got, want);
+      ++n;
+    }
+    mean[with] /= n;
+  }
+  EXPECT_EQ(first_fit[0], kHarmonicMinWindow);
+  EXPECT_EQ(first_fit[1], kHarmonicPriorMinWindow);
+  EXPECT_LT(mean[1], 0.5 * mean[0]) << mean[1] << " " << mean[0];
 }
 
 }  // namespace

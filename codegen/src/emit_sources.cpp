@@ -163,8 +163,9 @@ const FilterField kFilterFields[] = {
     {"forecast_refine", nullptr, &SafetyFilterConfig::forecast_refine, ""},
     {"forecast_grid_every", nullptr, &SafetyFilterConfig::forecast_grid_every, ""},
     {"forecast_fold", &SafetyFilterConfig::forecast_fold, nullptr, "m"},
+    {"forecast_centre_weight", &SafetyFilterConfig::forecast_centre_weight, nullptr, "samples"},
 };
-static_assert(sizeof(SafetyFilterConfig) == 27 * sizeof(float),
+static_assert(sizeof(SafetyFilterConfig) == 28 * sizeof(float),
               "SafetyFilterConfig changed: update kFilterFields");
 
 // A parameter's value for people: the shortest decimal of 6 to 9 digits that reads back as it.

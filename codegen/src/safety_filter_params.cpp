@@ -40,6 +40,8 @@ const SafetyFilterParamInfo kSafetyFilterParamInfo[kSafetyFilterNumParams] = {
     {"forecast_grid_every", 1, 100, "arrivals", nullptr, &SafetyFilterConfig::forecast_grid_every,
      true},
     {"forecast_fold", 0.0, 1.0, "m", &SafetyFilterConfig::forecast_fold, nullptr, true},
+    {"forecast_centre_weight", 0.0, 100.0, "samples", &SafetyFilterConfig::forecast_centre_weight,
+     nullptr, true},
 };
 
 SafetyFilterConfig safety_filter_params_from_json(const nlohmann::json& params,

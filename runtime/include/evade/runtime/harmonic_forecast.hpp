@@ -13,6 +13,11 @@
 // the line's foot of the hint, half the larger of fold_min and the farthest held sample from the
 // foot: an obstacle sweeping to and fro along a segment centred on the target (the benchmark's
 // linear-constant paths) comes back from the segment's ends, which a line does not foresee.
+// The centre prior (centre_weight > 0, a hint given): the harmonic's c (its centre now) is drawn
+// to the hint with the weight of centre_weight samples, and the harmonic is fitted from
+// kHarmonicPriorMinWindow samples instead of kHarmonicMinWindow: the benchmark's circles,
+// ellipses and helices are centred on the target (the helix's centre 5 cm off it at most), so
+// a few samples of arc fix the rest. Without it a short arc leaves c, d, a and b nearly collinear.
 // Both are fitted when a measurement arrives. A back-test picks the model: of the two fits made
 // kHarmonicBacktest arrivals before (without the newest samples), the one that forecast the
 // newest samples better names the model of this arrival's fits (the harmonic only if its
@@ -35,7 +40,8 @@ EVADE_STRICT_FP_BEGIN
 namespace evade {
 
 constexpr int kHarmonicMaxWindow = 40;
-constexpr int kHarmonicMinWindow = 8;  // fewer samples: the line only
+constexpr int kHarmonicMinWindow = 8;       // fewer samples: the line only ...
+constexpr int kHarmonicPriorMinWindow = 5;  // ... or, with the centre prior, fewer than these
 constexpr int kHarmonicLineWindow = 8;
 constexpr int kHarmonicBacktest = 3;
 constexpr int kHarmonicHistory = kHarmonicMaxWindow + kHarmonicBacktest;
@@ -61,6 +67,10 @@ struct HarmonicForecastConfig {
   float fold_speed_tolerance = 0.2f;  // constant speed: within this share of the line's ...
   float fold_speed_slack = 0.15f;     // [m/s] ... plus this
   int fold_memory = 2;                // arrivals the fold outlasts a failed speed test
+  // The centre prior (0: off; a hint given): the harmonic's centre now, c, is drawn to the hint
+  // with the weight of centre_weight samples, and the harmonic is fitted from
+  // kHarmonicPriorMinWindow samples on.
+  float centre_weight = 0.0f;  // [samples]
 };
 
 // The fold of a line forecast (fold_min > 0): along dir from origin into [-half, half].
@@ -298,17 +308,28 @@ inline bool grid_best_rate(const HarmonicForecastState& s, const HarmonicForecas
 }
 
 // The harmonic over the newest cfg.window samples (all if fewer); false if fewer than
-// kHarmonicMinWindow or singular. The rate's search starts from the grid, or from warm_rate
+// kHarmonicMinWindow (kHarmonicPriorMinWindow with the centre prior: hint given and
+// cfg.centre_weight > 0) or singular. The rate's search starts from the grid, or from warm_rate
 // when not null (the golden section around it only).
 inline bool fit_harmonic(const HarmonicForecastState& s, const HarmonicForecastConfig& cfg,
-                         const float* warm_rate, HarmonicFit* best) {
+                         const float* warm_rate, HarmonicFit* best, const float* hint = nullptr) {
   const int window = cfg.window < kHarmonicMinWindow
                          ? kHarmonicMinWindow
                          : (cfg.window > kHarmonicMaxWindow ? kHarmonicMaxWindow : cfg.window);
   int n = s.count;
   if (n > window) n = window;
-  if (n < kHarmonicMinWindow) return false;
-  const LineSums line = line_sums(s, n);
+  const bool prior = hint && cfg.centre_weight > 0.0f;
+  if (n < (prior ? kHarmonicPriorMinWindow : kHarmonicMinWindow)) return false;
+  LineSums line = line_sums(s, n);
+  if (prior) {  // c ~ the hint: centre_weight observations of c alone (of 1 alone in the basis)
+    const float w = cfg.centre_weight;
+    line.one = line.one + w;
+    for (int a = 0; a < 3; ++a) {
+      const float rel = hint[a] - s.centre[0][a];
+      line.x[a] = line.x[a] + w * rel;
+      line.xx = line.xx + w * rel * rel;
+    }
+  }
   bool have = false;
   float best_res = 0.0f;
   // Fits at rate w, keeps the best; returns the residual (3e38 if singular).
@@ -511,7 +532,8 @@ inline void harmonic_forecast_add(const HarmonicForecastConfig& cfg, HarmonicFor
   HarmonicFit& harm = s->harmonic[0];
   const bool warm = s->warm_arrivals > 0 && s->harmonic[1].model == 2;
   s->warm_arrivals = warm ? s->warm_arrivals - 1 : cfg.grid_every - 1;
-  if (!(fit_harmonic(*s, cfg, warm ? &s->harmonic[1].w : nullptr, &harm) && plausible(harm, cfg)))
+  if (!(fit_harmonic(*s, cfg, warm ? &s->harmonic[1].w : nullptr, &harm, hint) &&
+        plausible(harm, cfg)))
     harm = HarmonicFit{0, 0.0f, {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}}, 0.0f};
   HarmonicFit* fitted[2] = {&s->line[0], &harm};
   for (HarmonicFit* f : fitted) {

@@ -124,6 +124,8 @@ struct SafetyFilterConfig {
   int forecast_grid_every = 1;      // the rate grid at one arrival in this many (else warm start)
   float forecast_fold = 0.0f;       // [m] a line forecast through the target folded back at
                                     // this half-length or more (0: off)
+  float forecast_centre_weight = 0.0f;  // [samples] the harmonic's centre drawn to the target
+                                        // (0: off)
 };
 
 // The planner's seed of its escape directions (safety_filter_reset).
@@ -340,6 +342,7 @@ inline HarmonicForecastConfig forecast_config(const SafetyFilterConfig& cfg) {
   fc.refine = cfg.forecast_refine;
   fc.grid_every = cfg.forecast_grid_every;
   fc.fold_min = cfg.forecast_fold;
+  fc.centre_weight = cfg.forecast_centre_weight;
   return fc;
 }
 
