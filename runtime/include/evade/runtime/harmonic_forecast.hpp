@@ -8,7 +8,12 @@
 //             circles, ellipses and helices, and straight segments (a, b small). With
 //             grid_every > 1 the grid runs at one arrival in grid_every; between, the golden
 //             section searches one grid step around the previous arrival's rate (warm start).
-// The fold (fold_min > 0, a hint given: the target): a chosen line that passes within fold_offset
+// Both are fitted when a measurement arrives. A back-test picks the model: of the two fits made
+// kHarmonicBacktest arrivals before (without the newest samples), the one that forecast the
+// newest samples better names the model of this arrival's fits (the harmonic only if its
+// amplitudes are plausible); until then, the line. Between arrivals the fit is kept.
+// Two options use a hint, the target (the benchmark's paths are centred on it).
+// The fold (fold_min > 0, a hint given): a chosen line that passes within fold_offset
 // of the hint, while the obstacle moves at constant speed, is folded back into [-half, half] from
 // the line's foot of the hint, half the larger of fold_min and the farthest held sample from the
 // foot: an obstacle sweeping to and fro along a segment centred on the target (the benchmark's
@@ -18,14 +23,10 @@
 // kHarmonicPriorMinWindow samples instead of kHarmonicMinWindow: the benchmark's circles,
 // ellipses and helices are centred on the target (the helix's centre 5 cm off it at most), so
 // a few samples of arc fix the rest. Without it a short arc leaves c, d, a and b nearly collinear.
-// Both are fitted when a measurement arrives. A back-test picks the model: of the two fits made
-// kHarmonicBacktest arrivals before (without the newest samples), the one that forecast the
-// newest samples better names the model of this arrival's fits (the harmonic only if its
-// amplitudes are plausible); until then, the line. Between arrivals the fit is kept. The float
-// counterpart of train/controllers/obstacle_forecast.hpp (the oracle's `obstacle=observed`), for
-// the safety filter's planner: heap-free, exception-free, fixed loop bounds, canonical arithmetic
-// (docs/arithmetic.md; cos/sin from det_sin_cos, stepped along the grid by rotation). The caller
-// owns HarmonicForecastState.
+// The float counterpart of train/controllers/obstacle_forecast.hpp (the oracle's
+// `obstacle=observed`; without the hint's options), for the safety filter's planner: heap-free,
+// exception-free, fixed loop bounds, canonical arithmetic (docs/arithmetic.md; cos/sin from
+// det_sin_cos, stepped along the grid by rotation). The caller owns HarmonicForecastState.
 #pragma once
 
 // std::sqrt only: IEEE-754 requires it correctly rounded, so it is bit-exact everywhere, and with
@@ -495,7 +496,7 @@ inline void apply_fold(const LineFold& fold, float x[3]) {
 // ago, is appended (a non-finite one, or one older than the newest held, is skipped: the caller
 // decides whether a gap means reset) and the models are fitted (see the top of the file).
 // Uniform, fresh sampling (the `ideal` perception): age 0, one arrival every cycle.
-// hint: the target (the fold's centre; null: no fold).
+// hint: the target (the centre of the fold and of the prior; null: neither).
 inline void harmonic_forecast_add(const HarmonicForecastConfig& cfg, HarmonicForecastState* s,
                                   const float centre[3], float dt, float age = 0.0f,
                                   bool is_new = true, const float* hint = nullptr) {
