@@ -279,6 +279,14 @@ ObstacleMotion linear_motion(MotionType type, double length, double speed, doubl
   return m;
 }
 
+// The motion's nominal centre at time t plus noise on each axis, in float.
+void noisy_sample(const ObstacleMotion& m, double t, std::normal_distribution<double>* noise,
+                  std::mt19937* rng, float f[3]) {
+  double x[3];
+  m.nominal_position(t, x);
+  for (int a = 0; a < 3; ++a) f[a] = static_cast<float>(x[a] + (*noise)(*rng));
+}
+
 // Feeds `motion` (plus 2 mm noise, seeded) at 100 Hz for `steps` arrivals into a forecast with
 // the fold at 0.125 m and hint `hint` (null: none); per arrival from the 40th on, the error of the
 // forecast 0.1 s ahead (mean) and the share of arrivals with the fold active.
@@ -295,11 +303,8 @@ FoldRun run_fold(const ObstacleMotion& motion, const float* hint, int steps = 30
   FoldRun r;
   int n = 0;
   for (int k = 0; k < steps; ++k) {
-    double x[3];
-    motion.nominal_position(k * 0.01, x);
-    const float f[3] = {static_cast<float>(x[0] + noise(rng)),
-                        static_cast<float>(x[1] + noise(rng)),
-                        static_cast<float>(x[2] + noise(rng))};
+    float f[3];
+    noisy_sample(motion, k * 0.01, &noise, &rng, f);
     harmonic_forecast_add(cfg, &st, f, 0.01f, 0.0f, true, hint);
     if (k < 40) continue;  // the window full
     float got[3];
@@ -390,11 +395,8 @@ TEST(HarmonicForecast, TheCentrePriorFitsAShortArcAboutTheTarget) {
     std::normal_distribution<double> noise(0.0, 0.002);
     int n = 0;
     for (int k = 0; k < 15; ++k) {
-      double x[3];
-      m.nominal_position(k * 0.01, x);
-      const float f[3] = {static_cast<float>(x[0] + noise(rng)),
-                          static_cast<float>(x[1] + noise(rng)),
-                          static_cast<float>(x[2] + noise(rng))};
+      float f[3];
+      noisy_sample(m, k * 0.01, &noise, &rng, f);
       harmonic_forecast_add(cfg, &st, f, 0.01f, 0.0f, true, hint);
       const HarmonicFit& h = st.harmonic[0];
       if (h.model == 2 && first_fit[with] < 0) first_fit[with] = k + 1;
