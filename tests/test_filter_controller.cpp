@@ -110,6 +110,16 @@ TEST(FilterController, ReadsAGoodParameterFile) {
   with_prior["params"]["forecast_centre_weight"] = 4;
   ScratchFile l(with_prior.dump());
   EXPECT_EQ(load_safety_filter_param_file(l.path()).forecast_centre_weight, 4.0f);
+  // And the axial term and the back-test's fallback (off and 3 without them).
+  EXPECT_EQ(c.forecast_axial_ratio, 0.0f);
+  EXPECT_EQ(c.forecast_min_backtest, 3);
+  nlohmann::json with_axial = nlohmann::json::parse(kGoodParams);
+  with_axial["params"]["forecast_axial_ratio"] = 0.25;
+  with_axial["params"]["forecast_min_backtest"] = 1;
+  ScratchFile m(with_axial.dump());
+  const SafetyFilterConfig e = load_safety_filter_param_file(m.path());
+  EXPECT_EQ(e.forecast_axial_ratio, 0.25f);
+  EXPECT_EQ(e.forecast_min_backtest, 1);
   // Round trip through the writer.
   const nlohmann::json j = {{"params", safety_filter_params_to_json(c)}};
   ScratchFile g(j.dump());
@@ -123,6 +133,8 @@ TEST(FilterController, ReadsAGoodParameterFile) {
   EXPECT_EQ(d.forecast_grid_every, c.forecast_grid_every);
   EXPECT_EQ(d.forecast_fold, c.forecast_fold);
   EXPECT_EQ(d.forecast_centre_weight, c.forecast_centre_weight);
+  EXPECT_EQ(d.forecast_axial_ratio, c.forecast_axial_ratio);
+  EXPECT_EQ(d.forecast_min_backtest, c.forecast_min_backtest);
 }
 
 TEST(FilterController, TheShippedParameterFileLoads) {
@@ -133,6 +145,8 @@ TEST(FilterController, TheShippedParameterFileLoads) {
   EXPECT_EQ(planning.planner, 1);
   EXPECT_EQ(planning.forecast_fold, 0.125f);
   EXPECT_EQ(planning.forecast_centre_weight, 4.0f);
+  EXPECT_EQ(planning.forecast_axial_ratio, 0.25f);
+  EXPECT_EQ(planning.forecast_min_backtest, 1);
 }
 
 TEST(FilterController, BadParameterFilesNameFileAndKey) {
@@ -171,6 +185,10 @@ TEST(FilterController, BadParameterFilesNameFileAndKey) {
        "params.forecast_fold = -0.5 is outside the admissible range [0, 1] m"},
       {with("forecast_centre_weight", 101),
        "params.forecast_centre_weight = 101 is outside the admissible range [0, 100] samples"},
+      {with("forecast_axial_ratio", 1.5),
+       "params.forecast_axial_ratio = 1.5 is outside the admissible range [0, 1]"},
+      {with("forecast_min_backtest", 4),
+       "params.forecast_min_backtest = 4 is outside the admissible range [1, 3] arrivals"},
       {R"({"params": {"margin": 1e999}})", "not valid JSON"},
   };
   for (const Case& c : cases) {

@@ -1,14 +1,18 @@
 // The runtime's harmonic obstacle forecast (runtime/harmonic_forecast.hpp): exact paths are
 // forecast exactly, the model choice, noisy circles within the noise, the float forecast against
 // the oracle's double ObstacleForecast (train/controllers/obstacle_forecast.hpp) it ports,
-// non-finite samples, determinism; the fold of a line forecast on the benchmark's linear paths.
+// non-finite samples, determinism; the fold of a line forecast on the benchmark's linear paths,
+// the axial term on its helices and the shallow back-test at the start.
 #include "evade/runtime/harmonic_forecast.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <random>
+#include <vector>
 
 #include "controllers/obstacle_forecast.hpp"
 #include "sim/obstacle_motion.hpp"
@@ -414,6 +418,95 @@ TEST(HarmonicForecast, TheCentrePriorFitsAShortArcAboutTheTarget) {
   EXPECT_EQ(first_fit[0], kHarmonicMinWindow);
   EXPECT_EQ(first_fit[1], kHarmonicPriorMinWindow);
   EXPECT_LT(mean[1], 0.5 * mean[0]) << mean[1] << " " << mean[0];
+}
+
+// Feeds `m` (noise of `sigma` per axis, seeded) at 100 Hz for `steps` arrivals into a forecast
+// with `cfg` and the hint `hint`; from arrival `from` on, the mean and the 95th percentile of the
+// forecast's error 0.1 s ahead and the share of arrivals the line forecasts; the first arrival
+// (1-based) the harmonic forecasts.
+struct ForecastRun {
+  double mean = 0, p95 = 0, line = 0;
+  int first_harmonic = -1;
+};
+ForecastRun run_forecast(const HarmonicForecastConfig& cfg, const ObstacleMotion& m,
+                         const float* hint, double sigma, int from, int steps) {
+  HarmonicForecastState st;
+  harmonic_forecast_reset(&st);
+  std::mt19937 rng(21);
+  std::normal_distribution<double> noise(0.0, sigma);
+  ForecastRun r;
+  std::vector<double> errors;
+  for (int k = 0; k < steps; ++k) {
+    float f[3];
+    noisy_sample(m, k * 0.01, &noise, &rng, f);
+    harmonic_forecast_add(cfg, &st, f, 0.01f, 0.0f, true, hint);
+    if (st.chosen.model == 2 && r.first_harmonic < 0) r.first_harmonic = k + 1;
+    if (k + 1 < from) continue;
+    float got[3];
+    harmonic_forecast_at(st, 0.1f, got);
+    double want[3];
+    m.nominal_position(k * 0.01 + 0.1, want);
+    errors.push_back(distance3(got, want));
+    r.line += st.chosen.model == 1 ? 1.0 : 0.0;
+  }
+  for (double e : errors) r.mean += e;
+  r.mean /= errors.size();
+  r.line /= errors.size();
+  std::sort(errors.begin(), errors.end());
+  r.p95 = errors[errors.size() * 95 / 100];
+  return r;
+}
+
+// The benchmark's circle (radius 0.15 m) at w rad/s about the target of the tests below, which
+// is also their hint.
+const float kHint[3] = {0.5f, -0.2f, 0.4f};
+ObstacleMotion circle_about_target(double w) {
+  const double target[3] = {kHint[0], kHint[1], kHint[2]};
+  ObstacleMotion m = motion_at(MotionType::kCircular, target);
+  m.angular_speed = w;
+  m.semi_axis1 = m.semi_axis2 = 0.15;
+  return m;
+}
+
+// The benchmark's helix (the circle, 0.1 m peak to peak along the screw axis at w / 4) about
+// the target: the harmonic's drift follows the axial motion only over a small part of its period,
+// the axial term follows it; on a circle the axial term stays near zero and changes little.
+TEST(HarmonicForecast, TheAxialTermFollowsTheHelixAlongItsScrewAxis) {
+  HarmonicForecastConfig plain;
+  plain.centre_weight = 4.0f;
+  HarmonicForecastConfig axial = plain;
+  axial.axial_ratio = 0.25f;
+  for (double w : {12.0, 20.0}) {
+    const ObstacleMotion circ = circle_about_target(w);
+    ObstacleMotion helix = circ;
+    helix.type = MotionType::kHelical;
+    helix.helix_height = 0.1;
+    helix.axial_ratio = 0.25;
+    helix.axial_phase = 1.0;
+    const ForecastRun a = run_forecast(plain, helix, kHint, 0.002, 40, 300),
+                      b = run_forecast(axial, helix, kHint, 0.002, 40, 300);
+    EXPECT_LT(b.mean, 0.85 * a.mean) << w << ": " << b.mean << " " << a.mean;
+    const ForecastRun c = run_forecast(plain, circ, kHint, 0.002, 40, 300),
+                      d = run_forecast(axial, circ, kHint, 0.002, 40, 300);
+    EXPECT_LT(d.mean, 1.1 * c.mean) << w << ": " << d.mean << " " << c.mean;
+  }
+}
+
+// With min_backtest 1 the back-test runs from the harmonic's second arrival (fits of one arrival
+// ago) until fits of kHarmonicBacktest arrivals ago are held: on a fast circle about the target
+// the harmonic forecasts from arrival 6 instead of 8 (the centre prior fits it from 5 samples),
+// and over arrivals 5-12 the error 0.1 s ahead is about halved.
+TEST(HarmonicForecast, AShallowBacktestForecastsTheHarmonicEarly) {
+  HarmonicForecastConfig deep;
+  deep.centre_weight = 4.0f;
+  HarmonicForecastConfig shallow = deep;
+  shallow.min_backtest = 1;
+  const ObstacleMotion circ = circle_about_target(20.0);
+  const ForecastRun a = run_forecast(deep, circ, kHint, 0.002, 5, 12),
+                    b = run_forecast(shallow, circ, kHint, 0.002, 5, 12);
+  EXPECT_EQ(a.first_harmonic, kHarmonicPriorMinWindow + kHarmonicBacktest);
+  EXPECT_EQ(b.first_harmonic, kHarmonicPriorMinWindow + 1);
+  EXPECT_LT(b.mean, 0.8 * a.mean);
 }
 
 }  // namespace

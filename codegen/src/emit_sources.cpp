@@ -164,8 +164,10 @@ const FilterField kFilterFields[] = {
     {"forecast_grid_every", nullptr, &SafetyFilterConfig::forecast_grid_every, ""},
     {"forecast_fold", &SafetyFilterConfig::forecast_fold, nullptr, "m"},
     {"forecast_centre_weight", &SafetyFilterConfig::forecast_centre_weight, nullptr, "samples"},
+    {"forecast_axial_ratio", &SafetyFilterConfig::forecast_axial_ratio, nullptr, ""},
+    {"forecast_min_backtest", nullptr, &SafetyFilterConfig::forecast_min_backtest, ""},
 };
-static_assert(sizeof(SafetyFilterConfig) == 28 * sizeof(float),
+static_assert(sizeof(SafetyFilterConfig) == 30 * sizeof(float),
               "SafetyFilterConfig changed: update kFilterFields");
 
 // A parameter's value for people: the shortest decimal of 6 to 9 digits that reads back as it.

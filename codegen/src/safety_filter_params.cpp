@@ -42,6 +42,10 @@ const SafetyFilterParamInfo kSafetyFilterParamInfo[kSafetyFilterNumParams] = {
     {"forecast_fold", 0.0, 1.0, "m", &SafetyFilterConfig::forecast_fold, nullptr, true},
     {"forecast_centre_weight", 0.0, 100.0, "samples", &SafetyFilterConfig::forecast_centre_weight,
      nullptr, true},
+    {"forecast_axial_ratio", 0.0, 1.0, "(axial rate / rate)",
+     &SafetyFilterConfig::forecast_axial_ratio, nullptr, true},
+    {"forecast_min_backtest", 1, kHarmonicBacktest, "arrivals", nullptr,
+     &SafetyFilterConfig::forecast_min_backtest, true},
 };
 
 SafetyFilterConfig safety_filter_params_from_json(const nlohmann::json& params,

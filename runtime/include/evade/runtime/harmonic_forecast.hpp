@@ -23,6 +23,11 @@
 // kHarmonicPriorMinWindow samples instead of kHarmonicMinWindow: the benchmark's circles,
 // ellipses and helices are centred on the target (the helix's centre 5 cm off it at most), so
 // a few samples of arc fix the rest. Without it a short arc leaves c, d, a and b nearly collinear.
+// The axial term (axial_ratio r > 0): the harmonic's motion along the normal of its plane,
+// n = unit(a x b), is fitted again as alpha + beta t + e cos(r w t) + f sin(r w t) (the centre
+// prior on alpha, a ridge on e and f) and replaces the harmonic's own component along n: the
+// benchmark's helix oscillates along its screw axis at w / 4, which the drift d t follows only
+// over a small part of the axial period. Circles fit e = f ~ 0.
 // The float counterpart of train/controllers/obstacle_forecast.hpp (the oracle's
 // `obstacle=observed`; without the hint's options), for the safety filter's planner: heap-free,
 // exception-free, fixed loop bounds, canonical arithmetic (docs/arithmetic.md; cos/sin from
@@ -72,6 +77,12 @@ struct HarmonicForecastConfig {
   // with the weight of centre_weight samples, and the harmonic is fitted from
   // kHarmonicPriorMinWindow samples on.
   float centre_weight = 0.0f;  // [samples]
+  // The axial term (0: off; see the top of the file): the axial rate's share of the rate w.
+  float axial_ratio = 0.0f;
+  float axial_ridge = 1e-2f;  // on e and f, as `ridge` on a and b
+  // The back-test's fits are kHarmonicBacktest arrivals old, or as few as this when those are not
+  // held (1..kHarmonicBacktest): the harmonic may then forecast from its second arrival on.
+  int min_backtest = kHarmonicBacktest;
 };
 
 // The fold of a line forecast (fold_min > 0): along dir from origin into [-half, half].
@@ -83,14 +94,18 @@ struct LineFold {
 };
 
 // A fitted model. model 0: none (the origin); 1: line (coef[a][0] + coef[a][1] t);
-// 2: harmonic (+ coef[a][2] cos wt + coef[a][3] sin wt). t = 0 is the cycle it was fitted in,
-// `age` seconds ago; coefficients relative to the newest sample of that cycle inside the fit
-// functions, absolute once stored in the state.
+// 2: harmonic (+ coef[a][2] cos wt + coef[a][3] sin wt), its component along `normal` replaced
+// by axial[0] + axial[1] t + axial[2] cos(w_axial t) + axial[3] sin(w_axial t) if w_axial > 0.
+// t = 0 is the cycle it was fitted in, `age` seconds ago; coefficients relative to the newest
+// sample of that cycle inside the fit functions, absolute once stored in the state.
 struct HarmonicFit {
   int model;
   float w;
   float coef[3][4];
-  float age;  // [s]
+  float age;      // [s]
+  float w_axial;  // [rad/s] (0: no axial term)
+  float normal[3];
+  float axial[4];
 };
 
 // Caller-owned; harmonic_forecast_reset() before the first sample. Samples are kept newest first
@@ -119,7 +134,7 @@ inline void harmonic_forecast_reset(HarmonicForecastState* s) {
     s->age[i] = 0.0f;
   }
   s->count = 0;
-  const HarmonicFit none{0, 0.0f, {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}}, 0.0f};
+  const HarmonicFit none{};
   for (int i = 0; i <= kHarmonicBacktest; ++i) {
     s->line[i] = none;
     s->harmonic[i] = none;
@@ -256,10 +271,8 @@ inline bool fit_rate_at(const HarmonicForecastState& s, const HarmonicForecastCo
 inline void fit_line(const HarmonicForecastState& s, HarmonicFit* f) {
   int n = s.count;
   if (n > kHarmonicLineWindow) n = kHarmonicLineWindow;
+  *f = HarmonicFit{};  // all coefficients 0: hold the newest sample (offset 0)
   f->model = 1;
-  f->w = 0.0f;
-  for (int a = 0; a < 3; ++a)
-    for (int r = 0; r < 4; ++r) f->coef[a][r] = 0.0f;  // hold the newest sample (offset 0)
   float res;
   float coef[3][4];
   if (n >= 2 && solve(line_sums(s, n), nullptr, 0.0f, coef, &res))
@@ -271,7 +284,7 @@ inline bool plausible(const HarmonicFit& f, const HarmonicForecastConfig& cfg) {
   const float m2 = cfg.max_amplitude * cfg.max_amplitude;
   for (int a = 0; a < 3; ++a)
     if (!(f.coef[a][2] * f.coef[a][2] + f.coef[a][3] * f.coef[a][3] <= m2)) return false;
-  return true;
+  return f.axial[2] * f.axial[2] + f.axial[3] * f.axial[3] <= m2;
 }
 
 // The grid's best rate by residual over the newest n samples; false if no rate is solvable. The
@@ -306,6 +319,77 @@ inline bool grid_best_rate(const HarmonicForecastState& s, const HarmonicForecas
     }
   }
   return found;
+}
+
+// The axial term of the harmonic f (relative coefficients) over the same n samples: the normal of
+// the plane of a and b, then a 4 x 4 least squares along it; none (w_axial 0) when a and b are
+// near parallel (within 30 degrees: no plane to speak of) or the system is singular.
+inline void fit_axial(const HarmonicForecastState& s, const HarmonicForecastConfig& cfg, int n,
+                      const float* hint, HarmonicFit* f) {
+  f->w_axial = 0.0f;
+  for (int k = 0; k < 3; ++k) f->normal[k] = 0.0f;
+  for (int i = 0; i < 4; ++i) f->axial[i] = 0.0f;
+  if (!(cfg.axial_ratio > 0.0f)) return;
+  const float a[3] = {f->coef[0][2], f->coef[1][2], f->coef[2][2]};
+  const float b[3] = {f->coef[0][3], f->coef[1][3], f->coef[2][3]};
+  float nrm[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  const float nn = (nrm[0] * nrm[0] + nrm[1] * nrm[1]) + nrm[2] * nrm[2];
+  const float aa = (a[0] * a[0] + a[1] * a[1]) + a[2] * a[2];
+  const float bb = (b[0] * b[0] + b[1] * b[1]) + b[2] * b[2];
+  if (!(nn > 0.25f * (aa * bb)) || !(nn > 1e-12f)) return;  // sin^2 of the angle > 1/4
+  const float inv = 1.0f / std::sqrt(nn);
+  for (int k = 0; k < 3; ++k) nrm[k] = nrm[k] * inv;
+  const float wa = cfg.axial_ratio * f->w;
+  // Normal equations on {1, t, cos wa t, sin wa t} of z = n . offset.
+  float A[4][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
+  float r[4] = {0, 0, 0, 0};
+  for (int k = 0; k < n; ++k) {
+    const float t = -s.age[k];
+    float phi[4] = {1.0f, t, 0.0f, 0.0f};
+    det_sin_cos(wa * t, &phi[3], &phi[2]);
+    const float z = (s.offset[k][0] * nrm[0] + s.offset[k][1] * nrm[1]) + s.offset[k][2] * nrm[2];
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) A[i][j] = A[i][j] + phi[i] * phi[j];
+      r[i] = r[i] + phi[i] * z;
+    }
+  }
+  if (hint && cfg.centre_weight > 0.0f) {  // the axial centre ~ the hint's height along n
+    const float zc = ((hint[0] - s.centre[0][0]) * nrm[0] + (hint[1] - s.centre[0][1]) * nrm[1]) +
+                     (hint[2] - s.centre[0][2]) * nrm[2];
+    A[0][0] = A[0][0] + cfg.centre_weight;
+    r[0] = r[0] + cfg.centre_weight * zc;
+  }
+  A[2][2] = A[2][2] + cfg.axial_ridge;
+  A[3][3] = A[3][3] + cfg.axial_ridge;
+  float L[4][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      float acc = A[i][j];
+      for (int k = 0; k < j; ++k) acc = acc - L[i][k] * L[j][k];
+      if (i == j) {
+        if (!(acc > 0.0f)) return;
+        L[i][i] = std::sqrt(acc);
+      } else {
+        L[i][j] = acc / L[j][j];
+      }
+    }
+  }
+  float y[4], x[4];
+  for (int i = 0; i < 4; ++i) {
+    float acc = r[i];
+    for (int k = 0; k < i; ++k) acc = acc - L[i][k] * y[k];
+    y[i] = acc / L[i][i];
+  }
+  for (int i = 3; i >= 0; --i) {
+    float acc = y[i];
+    for (int k = i + 1; k < 4; ++k) acc = acc - L[k][i] * x[k];
+    x[i] = acc / L[i][i];
+  }
+  for (int i = 0; i < 4; ++i)
+    if (!is_finite(x[i])) return;
+  for (int k = 0; k < 3; ++k) f->normal[k] = nrm[k];
+  for (int i = 0; i < 4; ++i) f->axial[i] = x[i];
+  f->w_axial = wa;
 }
 
 // The harmonic over the newest cfg.window samples (all if fewer); false if fewer than
@@ -383,6 +467,7 @@ inline bool fit_harmonic(const HarmonicForecastState& s, const HarmonicForecastC
   }
   if (!have) return false;
   best->model = 2;
+  fit_axial(s, cfg, n, prior ? hint : nullptr, best);
   return true;
 }
 
@@ -394,6 +479,13 @@ inline void eval(const HarmonicFit& f, float t, float out[3]) {
     float x = f.coef[a][0] + f.coef[a][1] * t;
     if (f.model == 2) x = (x + f.coef[a][2] * c) + f.coef[a][3] * sn;
     out[a] = x;
+  }
+  if (f.model == 2 && f.w_axial > 0.0f) {  // the component along the normal, replaced
+    float sa = 0.0f, ca = 1.0f;
+    det_sin_cos(f.w_axial * t, &sa, &ca);
+    const float z = ((f.axial[0] + f.axial[1] * t) + f.axial[2] * ca) + f.axial[3] * sa;
+    const float along = (out[0] * f.normal[0] + out[1] * f.normal[1]) + out[2] * f.normal[2];
+    for (int a = 0; a < 3; ++a) out[a] = out[a] + (z - along) * f.normal[a];
   }
 }
 
@@ -535,11 +627,15 @@ inline void harmonic_forecast_add(const HarmonicForecastConfig& cfg, HarmonicFor
   s->warm_arrivals = warm ? s->warm_arrivals - 1 : cfg.grid_every - 1;
   if (!(fit_harmonic(*s, cfg, warm ? &s->harmonic[1].w : nullptr, &harm, hint) &&
         plausible(harm, cfg)))
-    harm = HarmonicFit{0, 0.0f, {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}}, 0.0f};
+    harm = HarmonicFit{};
   HarmonicFit* fitted[2] = {&s->line[0], &harm};
   for (HarmonicFit* f : fitted) {
     if (f->model != 0)
       for (int a = 0; a < 3; ++a) f->coef[a][0] = f->coef[a][0] + s->centre[0][a];
+    if (f->w_axial > 0.0f)
+      f->axial[0] =
+          f->axial[0] + ((f->normal[0] * s->centre[0][0] + f->normal[1] * s->centre[0][1]) +
+                         f->normal[2] * s->centre[0][2]);
     f->age = 0.0f;
   }
 
@@ -561,14 +657,20 @@ inline void harmonic_forecast_add(const HarmonicForecastConfig& cfg, HarmonicFor
   }
 
   // Back-test: which of the fits made kHarmonicBacktest arrivals ago (without the newest
-  // samples) forecast the newest samples better? A line forecasts until then. (Folding the old
-  // line here too was tried: more collisions, docs/safety_filter.md.)
+  // samples) forecast the newest samples better? Without both of those (the harmonic's first
+  // arrivals, or an implausible one then), the newest pair held, down to cfg.min_backtest
+  // arrivals ago; a line forecasts until then. (Folding the old line here too was tried: more
+  // collisions, docs/safety_filter.md.)
+  const int shallowest = cfg.min_backtest < 1 ? 1 : cfg.min_backtest;
+  int depth = kHarmonicBacktest;
+  while (depth > shallowest && !(s->harmonic[depth].model == 2 && s->line[depth].model == 1))
+    --depth;
   s->chosen = s->line[0];
-  const HarmonicFit& line_bt = s->line[kHarmonicBacktest];
-  const HarmonicFit& harm_bt = s->harmonic[kHarmonicBacktest];
+  const HarmonicFit& line_bt = s->line[depth];
+  const HarmonicFit& harm_bt = s->harmonic[depth];
   if (harm.model == 2 && harm_bt.model == 2 && line_bt.model == 1) {
     float err_line = 0.0f, err_harm = 0.0f;
-    for (int i = kHarmonicBacktest - 1; i >= 0; --i) {
+    for (int i = depth - 1; i >= 0; --i) {
       float pl[3], ph[3];
       eval(line_bt, -s->age[i] + line_bt.age, pl);
       eval(harm_bt, -s->age[i] + harm_bt.age, ph);

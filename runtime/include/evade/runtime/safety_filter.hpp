@@ -126,6 +126,8 @@ struct SafetyFilterConfig {
                                     // this half-length or more (0: off)
   float forecast_centre_weight = 0.0f;  // [samples] the harmonic's centre drawn to the target
                                         // (0: off)
+  float forecast_axial_ratio = 0.0f;    // the harmonic's axial rate / its rate (0: off)
+  int forecast_min_backtest = 3;        // [arrivals] the back-test's shallowest fallback (1..3)
 };
 
 // The planner's seed of its escape directions (safety_filter_reset).
@@ -343,6 +345,8 @@ inline HarmonicForecastConfig forecast_config(const SafetyFilterConfig& cfg) {
   fc.grid_every = cfg.forecast_grid_every;
   fc.fold_min = cfg.forecast_fold;
   fc.centre_weight = cfg.forecast_centre_weight;
+  fc.axial_ratio = cfg.forecast_axial_ratio;
+  fc.min_backtest = cfg.forecast_min_backtest;
   return fc;
 }
 
