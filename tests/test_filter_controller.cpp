@@ -4,6 +4,7 @@
 #include <stdlib.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -120,6 +121,12 @@ TEST(FilterController, ReadsAGoodParameterFile) {
   const SafetyFilterConfig e = load_safety_filter_param_file(m.path());
   EXPECT_EQ(e.forecast_axial_ratio, 0.25f);
   EXPECT_EQ(e.forecast_min_backtest, 1);
+  // And the line's span (off without it).
+  EXPECT_EQ(c.forecast_line_span, 0.0f);
+  nlohmann::json with_span = nlohmann::json::parse(kGoodParams);
+  with_span["params"]["forecast_line_span"] = 0.075;
+  ScratchFile n(with_span.dump());
+  EXPECT_EQ(load_safety_filter_param_file(n.path()).forecast_line_span, 0.075f);
   // Round trip through the writer.
   const nlohmann::json j = {{"params", safety_filter_params_to_json(c)}};
   ScratchFile g(j.dump());
@@ -135,6 +142,7 @@ TEST(FilterController, ReadsAGoodParameterFile) {
   EXPECT_EQ(d.forecast_centre_weight, c.forecast_centre_weight);
   EXPECT_EQ(d.forecast_axial_ratio, c.forecast_axial_ratio);
   EXPECT_EQ(d.forecast_min_backtest, c.forecast_min_backtest);
+  EXPECT_EQ(d.forecast_line_span, c.forecast_line_span);
 }
 
 TEST(FilterController, TheShippedParameterFileLoads) {
@@ -147,6 +155,15 @@ TEST(FilterController, TheShippedParameterFileLoads) {
   EXPECT_EQ(planning.forecast_centre_weight, 4.0f);
   EXPECT_EQ(planning.forecast_axial_ratio, 0.25f);
   EXPECT_EQ(planning.forecast_min_backtest, 1);
+  EXPECT_EQ(planning.forecast_line_span, 0.075f);
+  // The camera file: the planning file with a smaller margin over a longer horizon, nothing else.
+  SafetyFilterConfig camera = load_safety_filter_param_file(
+      std::string(EVADE_SOURCE_DIR) + "/models/safety_filter_planning_camera.json");
+  EXPECT_EQ(camera.plan_margin, 0.03f);
+  EXPECT_EQ(camera.plan_horizon, 20);
+  camera.plan_margin = planning.plan_margin;
+  camera.plan_horizon = planning.plan_horizon;
+  EXPECT_EQ(std::memcmp(&camera, &planning, sizeof camera), 0);
 }
 
 TEST(FilterController, BadParameterFilesNameFileAndKey) {
@@ -189,6 +206,8 @@ TEST(FilterController, BadParameterFilesNameFileAndKey) {
        "params.forecast_axial_ratio = 1.5 is outside the admissible range [0, 1]"},
       {with("forecast_min_backtest", 4),
        "params.forecast_min_backtest = 4 is outside the admissible range [1, 3] arrivals"},
+      {with("forecast_line_span", -0.01),
+       "params.forecast_line_span = -0.01 is outside the admissible range [0, 0.5] s"},
       {R"({"params": {"margin": 1e999}})", "not valid JSON"},
   };
   for (const Case& c : cases) {

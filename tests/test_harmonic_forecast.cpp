@@ -13,6 +13,7 @@
 #include <cstring>
 #include <random>
 #include <vector>
+#include "evade/runtime/ur5e.hpp"
 
 #include "controllers/obstacle_forecast.hpp"
 #include "sim/obstacle_motion.hpp"
@@ -507,6 +508,84 @@ TEST(HarmonicForecast, AShallowBacktestForecastsTheHarmonicEarly) {
   EXPECT_EQ(a.first_harmonic, kHarmonicPriorMinWindow + kHarmonicBacktest);
   EXPECT_EQ(b.first_harmonic, kHarmonicPriorMinWindow + 1);
   EXPECT_LT(b.mean, 0.8 * a.mean);
+}
+
+// A camera at `rate` Hz 40 ms late (docs/perception.md; `camera`: 30 Hz): captures every 1/rate
+// s, each arriving at the first 10 ms cycle 40 ms after it, with its age. Per cycle from `from`
+// on, the error of the forecast 0.1 s ahead of now (mean).
+double camera_forecast_error(const HarmonicForecastConfig& cfg, const ObstacleMotion& m,
+                             double rate, double sigma, int from, int steps) {
+  HarmonicForecastState st;
+  harmonic_forecast_reset(&st);
+  std::mt19937 rng(33);
+  std::normal_distribution<double> noise(0.0, sigma);
+  int next = 0;  // the next capture
+  double sum = 0;
+  int n = 0;
+  for (int k = 0; k < steps; ++k) {
+    const double now = k * 0.01, capture = next / rate;
+    float f[3] = {0, 0, 0};
+    const bool arrived = capture + 0.04 <= now + 1e-9;
+    if (arrived) {
+      noisy_sample(m, capture, &noise, &rng, f);
+      ++next;
+    }
+    harmonic_forecast_add(cfg, &st, f, 0.01f, static_cast<float>(now - capture), arrived, kHint);
+    if (k < from) continue;
+    float got[3];
+    harmonic_forecast_at(st, 0.1f, got);
+    double want[3];
+    m.nominal_position(now + 0.1, want);
+    sum += distance3(got, want);
+    ++n;
+  }
+  return sum / n;
+}
+
+// The line's span: at 100 Hz 0.075 s holds the newest 8 samples, so the forecast is the one
+// without it bit for bit; from a 30 Hz camera the line reads 3 samples (67 ms) instead of 8
+// (0.23 s, more than a fast sweep's half), and the fold's speed test windows of 3 (from a 15 Hz
+// one, 2 samples in 0.075 s, the newest 8 as without it): on a 0.3 m
+// constant-speed sweep through the target, over its first half second (where the closed loop's
+// collisions are) the mean error 0.1 s ahead falls by 31 % at 1 m/s and 16 % at 1.5 m/s; at
+// 0.5 m/s both windows lie within a half sweep, at 2 m/s (a half sweep in 75 ms) neither does,
+// and the two are equal.
+TEST(HarmonicForecast, TheLineSpansATimeNotASampleCount) {
+  HarmonicForecastConfig off;
+  off.fold_min = 0.125f;
+  off.centre_weight = 4.0f;
+  off.min_backtest = 1;
+  HarmonicForecastConfig span = off;
+  span.line_span = 0.075f;
+  const double target[3] = {kHint[0], kHint[1], kHint[2]};
+  for (double speed : {0.5, 1.0, 1.5, 2.0}) {
+    const ObstacleMotion m = linear_motion(MotionType::kLinearConstant, 0.3, speed, 0.0, target);
+    HarmonicForecastState a, b;
+    harmonic_forecast_reset(&a);
+    harmonic_forecast_reset(&b);
+    std::mt19937 rng(7);
+    std::normal_distribution<double> noise(0.0, 0.005);
+    for (int k = 0; k < 200; ++k) {
+      float f[3];
+      noisy_sample(m, k * 0.01, &noise, &rng, f);
+      harmonic_forecast_add(off, &a, f, 0.01f, 0.0f, true, kHint);
+      harmonic_forecast_add(span, &b, f, 0.01f, 0.0f, true, kHint);
+      ASSERT_EQ(std::memcmp(&a.chosen, &b.chosen, sizeof(HarmonicFit)), 0) << speed << " " << k;
+      ASSERT_EQ(std::memcmp(&a.fold, &b.fold, sizeof(LineFold)), 0) << speed << " " << k;
+    }
+    double e_off = 0, e_span = 0;
+    for (int p = 0; p < 16; ++p) {  // the sweep's phase at the first measurement
+      ObstacleMotion early = m;
+      early.phase = p * (2.0 * ur5e::kPi / 16.0);
+      e_off += camera_forecast_error(off, early, 30.0, 0.01, 10, 50);
+      e_span += camera_forecast_error(span, early, 30.0, 0.01, 10, 50);
+      // At 15 Hz 2 samples lie within 0.075 s: the newest 8 as without the span.
+      EXPECT_EQ(camera_forecast_error(span, early, 15.0, 0.01, 10, 50),
+                camera_forecast_error(off, early, 15.0, 0.01, 10, 50));
+    }
+    const double bound = speed == 1.0 || speed == 1.5 ? 0.9 : 1.05;
+    EXPECT_LT(e_span, bound * e_off) << speed << ": " << e_span / 16 << " " << e_off / 16;
+  }
 }
 
 }  // namespace

@@ -166,8 +166,9 @@ const FilterField kFilterFields[] = {
     {"forecast_centre_weight", &SafetyFilterConfig::forecast_centre_weight, nullptr, "samples"},
     {"forecast_axial_ratio", &SafetyFilterConfig::forecast_axial_ratio, nullptr, ""},
     {"forecast_min_backtest", nullptr, &SafetyFilterConfig::forecast_min_backtest, ""},
+    {"forecast_line_span", &SafetyFilterConfig::forecast_line_span, nullptr, "s"},
 };
-static_assert(sizeof(SafetyFilterConfig) == 30 * sizeof(float),
+static_assert(sizeof(SafetyFilterConfig) == 31 * sizeof(float),
               "SafetyFilterConfig changed: update kFilterFields");
 
 // A parameter's value for people: the shortest decimal of 6 to 9 digits that reads back as it.

@@ -46,6 +46,7 @@ const SafetyFilterParamInfo kSafetyFilterParamInfo[kSafetyFilterNumParams] = {
      &SafetyFilterConfig::forecast_axial_ratio, nullptr, true},
     {"forecast_min_backtest", 1, kHarmonicBacktest, "arrivals", nullptr,
      &SafetyFilterConfig::forecast_min_backtest, true},
+    {"forecast_line_span", 0.0, 0.5, "s", &SafetyFilterConfig::forecast_line_span, nullptr, true},
 };
 
 SafetyFilterConfig safety_filter_params_from_json(const nlohmann::json& params,

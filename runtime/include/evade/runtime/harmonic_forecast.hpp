@@ -1,7 +1,8 @@
 // Harmonic obstacle forecast (docs/safety_filter.md, "Planning"): the obstacle's future centre
 // from its observed centres only, each kept at its capture time (its age grows by the cycle
 // period every cycle; times are relative to now, t = 0). Two models are fitted by least squares:
-//   line      x(t) = p + v t over the newest kHarmonicLineWindow samples;
+//   line      x(t) = p + v t over the newest kHarmonicLineWindow samples (with line_span > 0:
+//             those captured within line_span of the newest, if kHarmonicLineMinSamples or more);
 //   harmonic  x(t) = c + d t + a cos(w t) + b sin(w t) over the newest `window` samples, one rate
 //             w for all three axes: a grid min_rate, min_rate + rate_step, ... max_rate, then
 //             `refine` golden-section fits within one grid step of the grid's best (by residual):
@@ -49,6 +50,7 @@ constexpr int kHarmonicMaxWindow = 40;
 constexpr int kHarmonicMinWindow = 8;       // fewer samples: the line only ...
 constexpr int kHarmonicPriorMinWindow = 5;  // ... or, with the centre prior, fewer than these
 constexpr int kHarmonicLineWindow = 8;
+constexpr int kHarmonicLineMinSamples = 3;  // within line_span, or line_span does not apply
 constexpr int kHarmonicBacktest = 3;
 constexpr int kHarmonicHistory = kHarmonicMaxWindow + kHarmonicBacktest;
 constexpr int kHarmonicMaxRates = 256;  // grid points
@@ -83,6 +85,12 @@ struct HarmonicForecastConfig {
   // The back-test's fits are kHarmonicBacktest arrivals old, or as few as this when those are not
   // held (1..kHarmonicBacktest): the harmonic may then forecast from its second arrival on.
   int min_backtest = kHarmonicBacktest;
+  // The line's span (0: off, the newest kHarmonicLineWindow samples): the line over the samples
+  // captured within line_span of the newest if they are kHarmonicLineMinSamples or more (else
+  // the newest kHarmonicLineWindow; never more), and the fold's speed test over windows of as
+  // many. At 100 Hz 0.075 s holds the same 8; a 30 Hz camera's 8 span 0.23 s, more than a fast
+  // sweep's half, its 3 within 0.075 s 67 ms; a 15 Hz one has 2 there, so it keeps the 8.
+  float line_span = 0.0f;  // [s]
 };
 
 // The fold of a line forecast (fold_min > 0): along dir from origin into [-half, half].
@@ -266,11 +274,23 @@ inline bool fit_rate_at(const HarmonicForecastState& s, const HarmonicForecastCo
   return solve(line, &rate, cfg.ridge, coef, residual);
 }
 
-// The line over the newest kHarmonicLineWindow samples (fewer if fewer are held): model 1, or
-// model 1 holding the sample if only one.
-inline void fit_line(const HarmonicForecastState& s, HarmonicFit* f) {
-  int n = s.count;
-  if (n > kHarmonicLineWindow) n = kHarmonicLineWindow;
+// How many of the newest samples the line reads: kHarmonicLineWindow (fewer if fewer are held),
+// or with line_span those captured within it of the newest if they are kHarmonicLineMinSamples
+// or more (a rate of 30 Hz or more; at 15 Hz the short line forecast worse than the 8).
+inline int line_samples(const HarmonicForecastConfig& cfg, const HarmonicForecastState& s) {
+  int n = s.count < kHarmonicLineWindow ? s.count : kHarmonicLineWindow;
+  if (cfg.line_span > 0.0f) {
+    int k = 1;
+    while (k < n && s.age[k] - s.age[0] <= cfg.line_span) ++k;
+    if (k >= kHarmonicLineMinSamples && k < n) n = k;
+  }
+  return n;
+}
+
+// The line over the newest line_samples(): model 1, or model 1 holding the sample if only one.
+inline void fit_line(const HarmonicForecastConfig& cfg, const HarmonicForecastState& s,
+                     HarmonicFit* f) {
+  const int n = line_samples(cfg, s);
   *f = HarmonicFit{};  // all coefficients 0: hold the newest sample (offset 0)
   f->model = 1;
   float res;
@@ -524,7 +544,7 @@ inline float fold_coordinate(const LineFold& fold, const HarmonicForecastState& 
 }
 
 // Did the obstacle move along the line at the line's speed (either way: a reversal may lie
-// between) over the kHarmonicLineWindow samples before the line's, or over those before them
+// between) over the line_samples() samples before the line's, or over those before them
 // (one of the two holds no reversal: a sweep is longer than twice the line's window)? Their
 // speeds by least squares; false with fewer samples. Tells a constant-speed sweep from an
 // accelerating one.
@@ -532,8 +552,9 @@ inline bool constant_speed(const HarmonicForecastConfig& cfg, const HarmonicFore
                            const HarmonicFit& f, const LineFold& fold) {
   const float speed =
       (f.coef[0][1] * fold.dir[0] + f.coef[1][1] * fold.dir[1]) + f.coef[2][1] * fold.dir[2];
+  const int window = line_samples(cfg, s);
   for (int w = 1; w <= 2; ++w) {
-    const int first = w * kHarmonicLineWindow, last = first + kHarmonicLineWindow;
+    const int first = w * window, last = first + window;
     if (s.count < last) return false;
     float st = 0.0f, su = 0.0f, stt = 0.0f, stu = 0.0f;
     for (int i = first; i < last; ++i) {
@@ -544,7 +565,7 @@ inline bool constant_speed(const HarmonicForecastConfig& cfg, const HarmonicFore
       stt = stt + t * t;
       stu = stu + t * u;
     }
-    const float m = static_cast<float>(kHarmonicLineWindow);
+    const float m = static_cast<float>(window);
     const float den = m * stt - st * st;
     if (!(den > 0.0f)) return false;
     const float before = (m * stu - st * su) / den;
@@ -621,7 +642,7 @@ inline void harmonic_forecast_add(const HarmonicForecastConfig& cfg, HarmonicFor
     s->line[i] = s->line[i - 1];
     s->harmonic[i] = s->harmonic[i - 1];
   }
-  fit_line(*s, &s->line[0]);
+  fit_line(cfg, *s, &s->line[0]);
   HarmonicFit& harm = s->harmonic[0];
   const bool warm = s->warm_arrivals > 0 && s->harmonic[1].model == 2;
   s->warm_arrivals = warm ? s->warm_arrivals - 1 : cfg.grid_every - 1;

@@ -128,6 +128,8 @@ struct SafetyFilterConfig {
                                         // (0: off)
   float forecast_axial_ratio = 0.0f;    // the harmonic's axial rate / its rate (0: off)
   int forecast_min_backtest = 3;        // [arrivals] the back-test's shallowest fallback (1..3)
+  float forecast_line_span = 0.0f;      // [s] the line over the samples this close to the newest
+                                        // (0: off, the newest 8)
 };
 
 // The planner's seed of its escape directions (safety_filter_reset).
@@ -347,6 +349,7 @@ inline HarmonicForecastConfig forecast_config(const SafetyFilterConfig& cfg) {
   fc.centre_weight = cfg.forecast_centre_weight;
   fc.axial_ratio = cfg.forecast_axial_ratio;
   fc.min_backtest = cfg.forecast_min_backtest;
+  fc.line_span = cfg.forecast_line_span;
   return fc;
 }
 
