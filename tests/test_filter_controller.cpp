@@ -7,8 +7,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "controllers/filter_controller.hpp"
 #include "evade/codegen/safety_filter_params.hpp"
@@ -56,6 +58,21 @@ std::string load_error(const std::string& text) {
   return "";
 }
 
+// kGoodParams with params[key] = value for each change, as JSON text.
+std::string good_params_with(
+    std::initializer_list<std::pair<const char*, nlohmann::json>> changes) {
+  nlohmann::json j = nlohmann::json::parse(kGoodParams);
+  for (const auto& [key, value] : changes) j["params"][key] = value;
+  return j.dump();
+}
+
+// The configuration loaded from good_params_with(changes).
+SafetyFilterConfig load_good_params_with(
+    std::initializer_list<std::pair<const char*, nlohmann::json>> changes) {
+  ScratchFile f(good_params_with(changes));
+  return load_safety_filter_param_file(f.path());
+}
+
 TEST(FilterController, ParsesTheControllerSpecs) {
   FilterSpec s;
   EXPECT_FALSE(parse_filter_spec("policy:m.safetensors", &s));
@@ -95,38 +112,23 @@ TEST(FilterController, ReadsAGoodParameterFile) {
   // forecast_grid_every is optional: a file written before it behaves as then (the grid at
   // every arrival).
   EXPECT_EQ(c.forecast_grid_every, 1);
-  nlohmann::json with_grid = nlohmann::json::parse(kGoodParams);
-  with_grid["params"]["forecast_grid_every"] = 5;
-  ScratchFile h(with_grid.dump());
-  EXPECT_EQ(load_safety_filter_param_file(h.path()).forecast_grid_every, 5);
+  EXPECT_EQ(load_good_params_with({{"forecast_grid_every", 5}}).forecast_grid_every, 5);
   // So is forecast_fold (off without it).
   EXPECT_EQ(c.forecast_fold, 0.0f);
-  nlohmann::json with_fold = nlohmann::json::parse(kGoodParams);
-  with_fold["params"]["forecast_fold"] = 0.125;
-  ScratchFile k(with_fold.dump());
-  EXPECT_EQ(load_safety_filter_param_file(k.path()).forecast_fold, 0.125f);
+  EXPECT_EQ(load_good_params_with({{"forecast_fold", 0.125}}).forecast_fold, 0.125f);
   // And forecast_centre_weight (off without it).
   EXPECT_EQ(c.forecast_centre_weight, 0.0f);
-  nlohmann::json with_prior = nlohmann::json::parse(kGoodParams);
-  with_prior["params"]["forecast_centre_weight"] = 4;
-  ScratchFile l(with_prior.dump());
-  EXPECT_EQ(load_safety_filter_param_file(l.path()).forecast_centre_weight, 4.0f);
+  EXPECT_EQ(load_good_params_with({{"forecast_centre_weight", 4}}).forecast_centre_weight, 4.0f);
   // And the axial term and the back-test's fallback (off and 3 without them).
   EXPECT_EQ(c.forecast_axial_ratio, 0.0f);
   EXPECT_EQ(c.forecast_min_backtest, 3);
-  nlohmann::json with_axial = nlohmann::json::parse(kGoodParams);
-  with_axial["params"]["forecast_axial_ratio"] = 0.25;
-  with_axial["params"]["forecast_min_backtest"] = 1;
-  ScratchFile m(with_axial.dump());
-  const SafetyFilterConfig e = load_safety_filter_param_file(m.path());
+  const SafetyFilterConfig e =
+      load_good_params_with({{"forecast_axial_ratio", 0.25}, {"forecast_min_backtest", 1}});
   EXPECT_EQ(e.forecast_axial_ratio, 0.25f);
   EXPECT_EQ(e.forecast_min_backtest, 1);
   // And the line's span (off without it).
   EXPECT_EQ(c.forecast_line_span, 0.0f);
-  nlohmann::json with_span = nlohmann::json::parse(kGoodParams);
-  with_span["params"]["forecast_line_span"] = 0.075;
-  ScratchFile n(with_span.dump());
-  EXPECT_EQ(load_safety_filter_param_file(n.path()).forecast_line_span, 0.075f);
+  EXPECT_EQ(load_good_params_with({{"forecast_line_span", 0.075}}).forecast_line_span, 0.075f);
   // Round trip through the writer.
   const nlohmann::json j = {{"params", safety_filter_params_to_json(c)}};
   ScratchFile g(j.dump());
@@ -171,11 +173,7 @@ TEST(FilterController, BadParameterFilesNameFileAndKey) {
     std::string text, message;
   };
   nlohmann::json good = nlohmann::json::parse(kGoodParams);
-  auto with = [&](const char* key, const nlohmann::json& v) {
-    nlohmann::json j = good;
-    j["params"][key] = v;
-    return j.dump();
-  };
+  auto with = [](const char* key, const nlohmann::json& v) { return good_params_with({{key, v}}); };
   auto without = [&](const char* key) {
     nlohmann::json j = good;
     j["params"].erase(key);
