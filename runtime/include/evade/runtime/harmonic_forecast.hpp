@@ -211,6 +211,42 @@ inline RateSums rate_sums(const HarmonicForecastState& s, int n, const float* c,
 // Solves the normal equations of the line (rate null: {1, t}) or the harmonic (all four terms,
 // amplitudes with the ridge): the coefficients (relative to the newest sample) and the residual
 // |X|^2 - x . b; false if singular.
+// The Cholesky factor L (A = L L^T) of the terms x terms block of A (terms <= 4; the rest of L
+// 0); false if the block is not positive definite.
+inline bool cholesky(const float A[4][4], int terms, float L[4][4]) {
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) L[i][j] = 0.0f;
+  for (int i = 0; i < terms; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      float acc = A[i][j];
+      for (int k = 0; k < j; ++k) acc = acc - L[i][k] * L[j][k];
+      if (i == j) {
+        if (!(acc > 0.0f)) return false;
+        L[i][i] = std::sqrt(acc);
+      } else {
+        L[i][j] = acc / L[j][j];
+      }
+    }
+  }
+  return true;
+}
+
+// x with L L^T x = b on the first `terms` entries (the rest 0): forward, then back substitution.
+inline void cholesky_solve(const float L[4][4], int terms, const float b[4], float x[4]) {
+  float y[4] = {0, 0, 0, 0};
+  for (int i = 0; i < terms; ++i) {
+    float acc = b[i];
+    for (int k = 0; k < i; ++k) acc = acc - L[i][k] * y[k];
+    y[i] = acc / L[i][i];
+  }
+  for (int i = 0; i < 4; ++i) x[i] = 0.0f;
+  for (int i = terms - 1; i >= 0; --i) {
+    float acc = y[i];
+    for (int k = i + 1; k < terms; ++k) acc = acc - L[k][i] * x[k];
+    x[i] = acc / L[i][i];
+  }
+}
+
 inline bool solve(const LineSums& line, const RateSums* rate, float ridge, float coef[3][4],
                   float* residual) {
   const int terms = rate ? 4 : 2;
@@ -232,33 +268,11 @@ inline bool solve(const LineSums& line, const RateSums* rate, float ridge, float
     A[3][3] = rate->ss + ridge;
   }
   // Cholesky of the terms x terms block, then three solves.
-  float L[4][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
-  for (int i = 0; i < terms; ++i) {
-    for (int j = 0; j <= i; ++j) {
-      float acc = A[i][j];
-      for (int k = 0; k < j; ++k) acc = acc - L[i][k] * L[j][k];
-      if (i == j) {
-        if (!(acc > 0.0f)) return false;
-        L[i][i] = std::sqrt(acc);
-      } else {
-        L[i][j] = acc / L[j][j];
-      }
-    }
-  }
+  float L[4][4];
+  if (!cholesky(A, terms, L)) return false;
   float res = line.xx;
   for (int a = 0; a < 3; ++a) {
-    float y[4] = {0, 0, 0, 0};
-    for (int i = 0; i < terms; ++i) {
-      float acc = b[a][i];
-      for (int k = 0; k < i; ++k) acc = acc - L[i][k] * y[k];
-      y[i] = acc / L[i][i];
-    }
-    for (int i = 0; i < 4; ++i) coef[a][i] = 0.0f;
-    for (int i = terms - 1; i >= 0; --i) {
-      float acc = y[i];
-      for (int k = i + 1; k < terms; ++k) acc = acc - L[k][i] * coef[a][k];
-      coef[a][i] = acc / L[i][i];
-    }
+    cholesky_solve(L, terms, b[a], coef[a]);
     for (int r = 0; r < terms; ++r) res = res - coef[a][r] * b[a][r];
   }
   *residual = res;
@@ -381,30 +395,9 @@ inline void fit_axial(const HarmonicForecastState& s, const HarmonicForecastConf
   }
   A[2][2] = A[2][2] + cfg.axial_ridge;
   A[3][3] = A[3][3] + cfg.axial_ridge;
-  float L[4][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
-  for (int i = 0; i < 4; ++i) {
-    for (int j = 0; j <= i; ++j) {
-      float acc = A[i][j];
-      for (int k = 0; k < j; ++k) acc = acc - L[i][k] * L[j][k];
-      if (i == j) {
-        if (!(acc > 0.0f)) return;
-        L[i][i] = std::sqrt(acc);
-      } else {
-        L[i][j] = acc / L[j][j];
-      }
-    }
-  }
-  float y[4], x[4];
-  for (int i = 0; i < 4; ++i) {
-    float acc = r[i];
-    for (int k = 0; k < i; ++k) acc = acc - L[i][k] * y[k];
-    y[i] = acc / L[i][i];
-  }
-  for (int i = 3; i >= 0; --i) {
-    float acc = y[i];
-    for (int k = i + 1; k < 4; ++k) acc = acc - L[k][i] * x[k];
-    x[i] = acc / L[i][i];
-  }
+  float L[4][4], x[4];
+  if (!cholesky(A, 4, L)) return;
+  cholesky_solve(L, 4, r, x);
   for (int i = 0; i < 4; ++i)
     if (!is_finite(x[i])) return;
   for (int k = 0; k < 3; ++k) f->normal[k] = nrm[k];
