@@ -33,7 +33,7 @@ bool same_bits(const float* a, const float* b, int n) {
 }
 
 bool same_config(const evade::SafetyFilterConfig& a, const evade::SafetyFilterConfig& b) {
-  return std::memcmp(&a, &b, sizeof a) == 0;  // no padding: 26 four-byte fields
+  return std::memcmp(&a, &b, sizeof a) == 0;  // no padding: 32 four-byte fields
 }
 
 TEST(GeneratedFilter, ParametersAreTheFilesAndTheDefaults) {
@@ -56,10 +56,10 @@ TEST(GeneratedFilter, PlanningModeIsTheFileAndReproducesItsGoldenVectors) {
   EXPECT_EQ(r.compared, (pg::kNumPolicyCases + pg::kNumSteps) * planning::kActDim + pg::kNumSteps +
                             (pg::kNumApproachSteps + pg::kNumSweepSteps) * (planning::kActDim + 1));
   EXPECT_EQ(r.mismatches, 0);
-  int acted = 0;
+  int acted = 0;  // by a backup plan (kSfActive), not only the warm-up's zero command
   for (int k = 0; k < planning::golden::kNumApproachSteps; ++k) {
     const uint32_t flags = planning::golden::kApproachFilterFlags[k];
-    acted += (flags & evade::kSfActed) && !(flags & evade::kSfStop);
+    acted += (flags & evade::kSfActed) && (flags & evade::kSfActive) && !(flags & evade::kSfStop);
   }
   EXPECT_GE(acted, 3);
   // The sweep sequence's obstacle is folded: its forecast (the planner's, from the recorded

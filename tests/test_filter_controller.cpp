@@ -129,6 +129,9 @@ TEST(FilterController, ReadsAGoodParameterFile) {
   // And the line's span (off without it).
   EXPECT_EQ(c.forecast_line_span, 0.0f);
   EXPECT_EQ(load_good_params_with({{"forecast_line_span", 0.075}}).forecast_line_span, 0.075f);
+  // And the plans' warm-up (off without it).
+  EXPECT_EQ(c.plan_warmup, 0);
+  EXPECT_EQ(load_good_params_with({{"plan_warmup", 6}}).plan_warmup, 6);
   // Round trip through the writer.
   const nlohmann::json j = {{"params", safety_filter_params_to_json(c)}};
   ScratchFile g(j.dump());
@@ -145,6 +148,7 @@ TEST(FilterController, ReadsAGoodParameterFile) {
   EXPECT_EQ(d.forecast_axial_ratio, c.forecast_axial_ratio);
   EXPECT_EQ(d.forecast_min_backtest, c.forecast_min_backtest);
   EXPECT_EQ(d.forecast_line_span, c.forecast_line_span);
+  EXPECT_EQ(d.plan_warmup, c.plan_warmup);
 }
 
 TEST(FilterController, TheShippedParameterFileLoads) {
@@ -158,13 +162,16 @@ TEST(FilterController, TheShippedParameterFileLoads) {
   EXPECT_EQ(planning.forecast_axial_ratio, 0.25f);
   EXPECT_EQ(planning.forecast_min_backtest, 1);
   EXPECT_EQ(planning.forecast_line_span, 0.075f);
-  // The camera file: the planning file with a smaller margin over a longer horizon, nothing else.
+  EXPECT_EQ(planning.plan_margin, 0.03f);
+  EXPECT_EQ(planning.plan_horizon, 25);
+  EXPECT_EQ(planning.plan_warmup, 10);
+  // The camera file: the planning file with a shorter horizon and a longer warm-up, nothing else.
   SafetyFilterConfig camera = load_safety_filter_param_file(
       std::string(EVADE_SOURCE_DIR) + "/models/safety_filter_planning_camera.json");
-  EXPECT_EQ(camera.plan_margin, 0.03f);
   EXPECT_EQ(camera.plan_horizon, 20);
-  camera.plan_margin = planning.plan_margin;
+  EXPECT_EQ(camera.plan_warmup, 15);
   camera.plan_horizon = planning.plan_horizon;
+  camera.plan_warmup = planning.plan_warmup;
   EXPECT_EQ(std::memcmp(&camera, &planning, sizeof camera), 0);
 }
 
@@ -204,6 +211,9 @@ TEST(FilterController, BadParameterFilesNameFileAndKey) {
        "params.forecast_axial_ratio = 1.5 is outside the admissible range [0, 1]"},
       {with("forecast_min_backtest", 4),
        "params.forecast_min_backtest = 4 is outside the admissible range [1, 3] arrivals"},
+      {with("plan_warmup", 44),
+       "params.plan_warmup = 44 is outside the admissible range [0, 43] samples"},
+      {with("plan_warmup", 2.5), "params.plan_warmup = 2.5 must be an integer"},
       {with("forecast_line_span", -0.01),
        "params.forecast_line_span = -0.01 is outside the admissible range [0, 0.5] s"},
       {R"({"params": {"margin": 1e999}})", "not valid JSON"},

@@ -108,6 +108,36 @@ TEST(SafetyFilter, PlanningModeFarAwayPassesTheNominalCommandBitForBit) {
   }
 }
 
+// The planning mode's warm-up: until the forecast holds plan_warmup samples the plans start from
+// a zero command, so with a far obstacle the output is zero (acted, since the nominal differs);
+// from the plan_warmup-th measurement on it is the nominal command bit for bit. A cycle without
+// a new measurement does not count.
+TEST(SafetyFilter, PlanningModeWarmUpHoldsTheArmUntilTheForecastHasItsSamples) {
+  SafetyFilterConfig cfg;
+  cfg.planner = 1;
+  cfg.plan_warmup = 6;
+  SafetyFilterState st;
+  safety_filter_reset(&st, cfg);
+  const float nominal[kJ] = {0.2f, -0.1f, 0.15f, 0.1f, -0.2f, 0.25f};
+  int measurements = 0;
+  for (int i = 0; i < 12; ++i) {
+    RawInputs raw = inputs_at(kHome, 5.0f, 5.0f, 5.0f, 0.08f);
+    raw.obstacle_new = i == 3 ? 0 : 1;  // cycle 3 repeats cycle 2's measurement
+    raw.obstacle_age = i == 3 ? 0.01f : 0.0f;
+    measurements += raw.obstacle_new;
+    const SafetyFilterOutput out = run_steps(cfg, &st, raw, nominal);
+    if (measurements < cfg.plan_warmup) {
+      for (int j = 0; j < kJ; ++j) EXPECT_EQ(out.qdot[j], 0.0f) << "cycle " << i;
+      EXPECT_TRUE(out.acted) << "cycle " << i;
+      EXPECT_NE(out.flags & kSfActed, 0u) << "cycle " << i;
+    } else {
+      EXPECT_EQ(std::memcmp(out.qdot, nominal, sizeof nominal), 0) << "cycle " << i;
+      EXPECT_FALSE(out.acted) << "cycle " << i;
+    }
+  }
+  EXPECT_EQ(measurements, 11);
+}
+
 // A link moving away from a near obstacle needs no change: rows exist but r satisfies them.
 TEST(SafetyFilter, NearButMovingAwayPassesBitForBit) {
   SafetyFilterConfig cfg;

@@ -158,6 +158,7 @@ const FilterField kFilterFields[] = {
     {"plan_horizon", nullptr, &SafetyFilterConfig::plan_horizon, ""},
     {"plan_margin", &SafetyFilterConfig::plan_margin, nullptr, "m"},
     {"plan_margin_growth", &SafetyFilterConfig::plan_margin_growth, nullptr, "m/s"},
+    {"plan_warmup", nullptr, &SafetyFilterConfig::plan_warmup, "samples"},
     {"forecast_window", nullptr, &SafetyFilterConfig::forecast_window, ""},
     {"forecast_rate_step", &SafetyFilterConfig::forecast_rate_step, nullptr, "rad/s"},
     {"forecast_refine", nullptr, &SafetyFilterConfig::forecast_refine, ""},
@@ -168,7 +169,7 @@ const FilterField kFilterFields[] = {
     {"forecast_min_backtest", nullptr, &SafetyFilterConfig::forecast_min_backtest, ""},
     {"forecast_line_span", &SafetyFilterConfig::forecast_line_span, nullptr, "s"},
 };
-static_assert(sizeof(SafetyFilterConfig) == 31 * sizeof(float),
+static_assert(sizeof(SafetyFilterConfig) == 32 * sizeof(float),
               "SafetyFilterConfig changed: update kFilterFields");
 
 // A parameter's value for people: the shortest decimal of 6 to 9 digits that reads back as it.

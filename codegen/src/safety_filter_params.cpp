@@ -32,6 +32,8 @@ const SafetyFilterParamInfo kSafetyFilterParamInfo[kSafetyFilterNumParams] = {
     {"plan_horizon", 1, kPlannerMaxHorizon, "cycles", nullptr, &SafetyFilterConfig::plan_horizon},
     {"plan_margin", 0.0, 0.2, "m", &SafetyFilterConfig::plan_margin, nullptr},
     {"plan_margin_growth", 0.0, 1.0, "m/s", &SafetyFilterConfig::plan_margin_growth, nullptr},
+    {"plan_warmup", 0, kHarmonicHistory, "samples", nullptr, &SafetyFilterConfig::plan_warmup,
+     true},
     {"forecast_window", kHarmonicMinWindow, kHarmonicMaxWindow, "samples", nullptr,
      &SafetyFilterConfig::forecast_window},
     {"forecast_rate_step", 0.01, 5.0, "rad/s", &SafetyFilterConfig::forecast_rate_step, nullptr},

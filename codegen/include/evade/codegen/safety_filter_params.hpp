@@ -29,7 +29,7 @@ struct SafetyFilterParamInfo {
   bool optional = false;
 };
 
-constexpr int kSafetyFilterNumParams = 26;
+constexpr int kSafetyFilterNumParams = 27;
 extern const SafetyFilterParamInfo kSafetyFilterParamInfo[kSafetyFilterNumParams];
 
 // Throws std::invalid_argument naming the file and the key ("safety filter params 'x.json':

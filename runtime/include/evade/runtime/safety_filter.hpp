@@ -39,6 +39,8 @@
 // observed centres (harmonic_forecast.hpp) over plan_horizon cycles, and the crossing planner
 // (crossing_planner.hpp): the nominal command if, held, it keeps plan_margin over the horizon
 // (bit for bit), else the first command of the best backup plan                (acted)
+// While the forecast holds fewer than plan_warmup samples (the start, before the obstacle's
+// track is known) the plans start from a zero command instead of the nominal one (acted)
 // In this mode an implausible target (needed to score plans) also stops            (target-invalid)
 // Heap-free, exception-free, float, fixed iteration counts; canonical arithmetic
 // (docs/arithmetic.md: + - * / sqrt, det_sin_cos). The output is finite for any input bits.
@@ -118,7 +120,9 @@ struct SafetyFilterConfig {
   int plan_horizon = 15;            // [cycles] (1..kPlannerMaxHorizon)
   float plan_margin = 0.04f;        // [m] obstacle clearance a plan keeps
   float plan_margin_growth = 0.0f;  // [m/s] added to plan_margin per second of look-ahead
-  int forecast_window = 40;         // samples of the harmonic fit (8..kHarmonicMaxWindow)
+  int plan_warmup = 0;       // [samples] the plans hold zero, not the nominal, until the forecast
+                             // holds this many (0: off)
+  int forecast_window = 40;  // samples of the harmonic fit (8..kHarmonicMaxWindow)
   float forecast_rate_step = 1.0f;  // [rad/s] grid of the harmonic fit's rate
   int forecast_refine = 8;          // golden-section fits after the grid (below 2: none)
   int forecast_grid_every = 1;      // the rate grid at one arrival in this many (else warm start)
@@ -371,13 +375,22 @@ inline void plan(const SafetyFilterConfig& cfg, SafetyFilterState* st, const Raw
     harmonic_forecast_at(st->forecast, static_cast<float>(i) * cfg.dt, c);
     centres[i] = Vec3<float>{c[0], c[1], c[2]};
   }
-  const CrossingPlannerInputs in{raw.q,      st->velocity,        nominal,
+  // The warm-up: a forecast of a few samples (a line through noisy or late measurements) may be
+  // far off, so until it holds plan_warmup the robot is brought to rest and waits (the planner
+  // may still retreat or escape); the policy's command is planned from then on.
+  const float zero[ur5e::kNumJoints] = {0, 0, 0, 0, 0, 0};
+  const bool warming = st->forecast.count < cfg.plan_warmup;
+  const CrossingPlannerInputs in{raw.q,      st->velocity,        warming ? zero : nominal,
                                  raw.target, raw.obstacle_radius, centres};
   const CrossingPlannerOutput po = crossing_planner_step(pc, &st->planner, in);
-  for (int j = 0; j < ur5e::kNumJoints; ++j) out->qdot[j] = po.qdot[j];
+  bool changed = po.acted;  // without the warm-up po.qdot is the nominal unless po.acted
+  for (int j = 0; j < ur5e::kNumJoints; ++j) {
+    out->qdot[j] = po.qdot[j];
+    changed = changed || !(po.qdot[j] == nominal[j]);
+  }
   out->active_constraints = po.plans - 1;  // backup plans tried
   if (po.plans > 1) out->flags |= kSfActive;
-  if (po.acted) {
+  if (changed) {
     out->flags |= kSfActed;
     out->acted = true;
   }
