@@ -208,9 +208,6 @@ inline RateSums rate_sums(const HarmonicForecastState& s, int n, const float* c,
   return m;
 }
 
-// Solves the normal equations of the line (rate null: {1, t}) or the harmonic (all four terms,
-// amplitudes with the ridge): the coefficients (relative to the newest sample) and the residual
-// |X|^2 - x . b; false if singular.
 // The Cholesky factor L (A = L L^T) of the terms x terms block of A (terms <= 4; the rest of L
 // 0); false if the block is not positive definite.
 inline bool cholesky(const float A[4][4], int terms, float L[4][4]) {
@@ -247,6 +244,9 @@ inline void cholesky_solve(const float L[4][4], int terms, const float b[4], flo
   }
 }
 
+// Solves the normal equations of the line (rate null: {1, t}) or the harmonic (all four terms,
+// amplitudes with the ridge): the coefficients (relative to the newest sample) and the residual
+// |X|^2 - x . b; false if singular.
 inline bool solve(const LineSums& line, const RateSums* rate, float ridge, float coef[3][4],
                   float* residual) {
   const int terms = rate ? 4 : 2;
