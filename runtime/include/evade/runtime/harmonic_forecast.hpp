@@ -301,10 +301,9 @@ inline int line_samples(const HarmonicForecastConfig& cfg, const HarmonicForecas
   return n;
 }
 
-// The line over the newest line_samples(): model 1, or model 1 holding the sample if only one.
-inline void fit_line(const HarmonicForecastConfig& cfg, const HarmonicForecastState& s,
-                     HarmonicFit* f) {
-  const int n = line_samples(cfg, s);
+// The line over the newest n (line_samples()): model 1, or model 1 holding the sample if only
+// one.
+inline void fit_line(const HarmonicForecastState& s, int n, HarmonicFit* f) {
   *f = HarmonicFit{};  // all coefficients 0: hold the newest sample (offset 0)
   f->model = 1;
   float res;
@@ -537,15 +536,14 @@ inline float fold_coordinate(const LineFold& fold, const HarmonicForecastState& 
 }
 
 // Did the obstacle move along the line at the line's speed (either way: a reversal may lie
-// between) over the line_samples() samples before the line's, or over those before them
-// (one of the two holds no reversal: a sweep is longer than twice the line's window)? Their
-// speeds by least squares; false with fewer samples. Tells a constant-speed sweep from an
-// accelerating one.
+// between) over the `window` samples (the line's count, line_samples()) before the line's, or
+// over those before them (one of the two holds no reversal: a sweep is longer than twice the
+// line's window)? Their speeds by least squares; false with fewer samples. Tells a
+// constant-speed sweep from an accelerating one.
 inline bool constant_speed(const HarmonicForecastConfig& cfg, const HarmonicForecastState& s,
-                           const HarmonicFit& f, const LineFold& fold) {
+                           int window, const HarmonicFit& f, const LineFold& fold) {
   const float speed =
       (f.coef[0][1] * fold.dir[0] + f.coef[1][1] * fold.dir[1]) + f.coef[2][1] * fold.dir[2];
-  const int window = line_samples(cfg, s);
   for (int w = 1; w <= 2; ++w) {
     const int first = w * window, last = first + window;
     if (s.count < last) return false;
@@ -635,7 +633,8 @@ inline void harmonic_forecast_add(const HarmonicForecastConfig& cfg, HarmonicFor
     s->line[i] = s->line[i - 1];
     s->harmonic[i] = s->harmonic[i - 1];
   }
-  fit_line(cfg, *s, &s->line[0]);
+  const int line_n = line_samples(cfg, *s);  // the line's samples, also the speed test's windows
+  fit_line(*s, line_n, &s->line[0]);
   HarmonicFit& harm = s->harmonic[0];
   const bool warm = s->warm_arrivals > 0 && s->harmonic[1].model == 2;
   s->warm_arrivals = warm ? s->warm_arrivals - 1 : cfg.grid_every - 1;
@@ -659,7 +658,7 @@ inline void harmonic_forecast_add(const HarmonicForecastConfig& cfg, HarmonicFor
   if (cfg.fold_min > 0.0f && hint) {
     fold = line_fold(cfg, s->line[0], hint);
     if (fold.active) {
-      if (constant_speed(cfg, *s, s->line[0], fold)) {
+      if (constant_speed(cfg, *s, line_n, s->line[0], fold)) {
         s->fold_memory = cfg.fold_memory;
       } else if (s->fold_memory > 0) {
         s->fold_memory = s->fold_memory - 1;
